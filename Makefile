@@ -1,0 +1,41 @@
+# NFAC platform. `make help` lists the targets. Every target sets up .venv first if needed.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+
+.DEFAULT_GOAL := help
+
+help:  ## list the targets
+	@grep -E '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  make %-12s %s\n", $$1, $$2}'
+
+$(STAMP): pyproject.toml constraints.txt
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -c constraints.txt -e '.[test]'
+	touch $(STAMP)
+
+setup: $(STAMP)  ## create .venv and install the platform with pinned versions
+
+run: $(STAMP)  ## the main job: a short training run of NFAC on Acrobot, results in outputs/
+	$(BIN)/nfac-train env=acrobot agent=nfac population=8 episodes=100
+
+test: $(STAMP)  ## lint and the fast test suite
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/pytest
+
+test-slow: $(STAMP)  ## the slow tests (learning evidence)
+	$(BIN)/pytest -m slow
+
+bench: $(STAMP)  ## the benchmarks (print ratios; not timed tests)
+	$(BIN)/python benchmarks/bench_envs.py
+
+format: $(STAMP)  ## format and autofix with ruff
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
+
+lock:  ## regenerate constraints.txt from the current .venv
+	$(BIN)/pip freeze --exclude-editable | grep -v '^-e' > constraints.txt
+
+.PHONY: help setup run test test-slow bench format lock
