@@ -1,0 +1,219 @@
+"""The paper's key numbers (Zimmer et al. 2016, section 4), recomputed from our runs.
+
+Exact definitions (the report prints them too). "Runs present at e" are the runs that have an
+episode e; quantiles interpolate linearly between order statistics (numpy's default).
+
+1. Acrobot, 75% at the goal: the first episode e at which at least 75% of the runs present at e
+   have reached the goal at some episode <= e (their best-so-far is below 500).
+   Paper: NFAC 151, CACLA 544.
+2. Acrobot, 75th percentile at episode 1000: the 75th percentile over the runs present at episode
+   1000 of their best-so-far steps to the goal. Paper: NFAC 313, CACLA 453.
+3. Cartpole, 25% hold 500 steps: the first episode e at which at least 25% of the runs present at e
+   have held the pole 500 steps at some episode <= e. Paper: NFAC 623, CACLA 1419.
+4. Cartpole, medians meet: the first episode e such that the NFAC and CACLA medians over runs of
+   best-so-far are equal at e and at every later episode up to the last episode both have.
+   Paper: "converge after 2200 episodes".
+
+A value that is not reached (the criterion never holds, the data is too short, a 75th percentile
+still at the 500-step limit) is text, never a number; the note then gives the value at the last
+available episode, labelled as such.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from analysis.curves import curve_pairs, success_curves
+from analysis.load import CURVE
+from analysis.spec import HORIZON, curve_order, display_name
+
+
+@dataclass(frozen=True)
+class Claim:
+    key: str
+    env: str
+    text: str  # the paper's claim
+    definition: str  # exactly what is computed
+    paper: dict[str, str]  # agent -> the paper's value
+
+
+CLAIMS = (
+    Claim(
+        "acrobot_goal_75",
+        "acrobot",
+        "Acrobot: first episode at which 75% of runs have reached the goal",
+        "first episode e at which >= 75% of the runs present at e have reached the goal at some "
+        "episode <= e (best-so-far < 500)",
+        {"nfac": "151", "cacla": "544"},
+    ),
+    Claim(
+        "acrobot_q75_1000",
+        "acrobot",
+        "Acrobot: 75th percentile of best steps to the goal after 1000 episodes",
+        "75th percentile (linear interpolation) over the runs present at episode 1000 of their "
+        "best-so-far steps to the goal; 'not reached' while it is still 500",
+        {"nfac": "313", "cacla": "453"},
+    ),
+    Claim(
+        "cartpole_hold_25",
+        "cartpole",
+        "Cartpole: first episode at which 25% of runs hold the pole 500 steps",
+        "first episode e at which >= 25% of the runs present at e have held the pole 500 steps at "
+        "some episode <= e",
+        {"nfac": "623", "cacla": "1419"},
+    ),
+    Claim(
+        "cartpole_medians_meet",
+        "cartpole",
+        "Cartpole: the NFAC and CACLA medians converge after",
+        "first episode e from which the NFAC and CACLA medians over runs of best-so-far are equal "
+        "at every episode up to the last episode both have",
+        {"nfac vs cacla": "about 2200"},
+    ),
+)
+
+
+@dataclass(frozen=True)
+class KeyNumber:
+    claim: Claim
+    curve: str  # display name: "NFAC", "CACLA (variant)", "NFAC vs CACLA"
+    paper: str
+    value: float | None  # None when not reached or not available
+    text: str  # what the table shows: the number, "not reached (...)", "n/a (...)"
+    note: str  # n behind the value, or the value at the last available episode
+
+
+# --- small pure helpers ------------------------------------------------------------------------
+
+
+def first_episode_at_fraction(success: pd.DataFrame, fraction: float) -> int | None:
+    """First episode whose share of runs at the goal so far is >= `fraction` (None: never).
+
+    `success` is one curve of :func:`analysis.curves.success_curves`. 0.25 and 0.75 are exact in
+    binary floating point, so ``successes >= fraction * n`` has no rounding surprise at equality.
+    """
+    hit = success[success["successes"] >= fraction * success["n"]]
+    return int(hit["episode"].min()) if not hit.empty else None
+
+
+def medians_meet(a: pd.DataFrame, b: pd.DataFrame) -> int | None:
+    """First episode from which two median curves are equal up to their last common episode."""
+    both = (
+        a[["episode", "median"]]
+        .merge(b[["episode", "median"]], on="episode")
+        .sort_values("episode")
+    )
+    equal = (both["median_x"] == both["median_y"]).to_numpy()
+    if both.empty or not equal[-1]:
+        return None
+    unequal = np.flatnonzero(~equal)
+    start = unequal[-1] + 1 if unequal.size else 0
+    return int(both["episode"].iloc[start])
+
+
+# --- the table ---------------------------------------------------------------------------------
+
+
+def key_numbers(frame: pd.DataFrame) -> list[KeyNumber]:
+    """All key numbers for the environments present in `frame`, paper values alongside."""
+    out: list[KeyNumber] = []
+    success = success_curves(frame)
+    for claim in CLAIMS:
+        if claim.env not in set(frame["env"]):
+            continue
+        if claim.key == "cartpole_medians_meet":
+            out.append(_meet(claim, frame))
+            continue
+        for agent, label, runs in _curves(frame, claim.env):
+            name = display_name(label)
+            paper = claim.paper.get(agent, "—") if label == agent else "—"
+            if runs is None:
+                out.append(KeyNumber(claim, name, paper, None, "no runs", ""))
+            elif claim.key == "acrobot_q75_1000":
+                out.append(_quantile_at(claim, name, paper, runs, episode=1000, q=0.75))
+            else:
+                fraction = 0.75 if claim.key == "acrobot_goal_75" else 0.25
+                curve = success[(success[CURVE] == (claim.env, agent, label)).all(axis=1)]
+                out.append(_first_fraction(claim, name, paper, curve, fraction))
+    return out
+
+
+def key_numbers_table(frame: pd.DataFrame) -> pd.DataFrame:
+    """Key numbers as a frame: claim, curve, paper, ours, note."""
+    rows = [
+        {"claim": k.claim.text, "curve": k.curve, "paper": k.paper, "ours": k.text, "note": k.note}
+        for k in key_numbers(frame)
+    ]
+    return pd.DataFrame(rows, columns=["claim", "curve", "paper", "ours", "note"])
+
+
+def _curves(frame: pd.DataFrame, env: str) -> Iterator[tuple[str, str, pd.DataFrame | None]]:
+    """(agent, label, rows) per curve of `env`; NFAC and CACLA appear even without runs."""
+    rows = frame[frame["env"] == env]
+    pairs = curve_pairs(rows) + [(a, a) for a in ("nfac", "cacla") if a not in set(rows["agent"])]
+    for agent, label in curve_order(pairs):
+        runs = rows[(rows["agent"] == agent) & (rows["label"] == label)]
+        yield agent, label, (runs if not runs.empty else None)
+
+
+def _share(row: pd.Series) -> str:
+    return f"{int(row['successes'])}/{int(row['n'])} runs ({row['successes'] / row['n']:.0%})"
+
+
+def _first_fraction(
+    claim: Claim, name: str, paper: str, curve: pd.DataFrame, fraction: float
+) -> KeyNumber:
+    episode = first_episode_at_fraction(curve, fraction)
+    last = curve.iloc[-1]
+    if episode is None:
+        note = f"at the last available episode ({last['episode']}): {_share(last)}"
+        text = f"not reached (data ends at episode {last['episode']})"
+        return KeyNumber(claim, name, paper, None, text, note)
+    at = curve[curve["episode"] == episode].iloc[0]
+    return KeyNumber(claim, name, paper, float(episode), str(episode), f"{_share(at)} at goal")
+
+
+def _quantile_at(
+    claim: Claim, name: str, paper: str, runs: pd.DataFrame, episode: int, q: float
+) -> KeyNumber:
+    total = runs.groupby(["seed"]).ngroups
+    last = int(runs["episode"].max())
+    at = episode if last >= episode else last
+    values = runs.loc[runs["episode"] == at, "best"].to_numpy()
+    value = float(np.quantile(values, q))
+    over = f"over {values.size} of {total} runs" if values.size < total else f"over {total} runs"
+    if at != episode:
+        note = f"at the last available episode ({last}): {value:g} {over}"
+        return KeyNumber(claim, name, paper, None, f"n/a (data ends at episode {last})", note)
+    if value >= HORIZON:  # the quantile run has not reached the goal yet
+        note = f"the 75th percentile is at the {HORIZON}-step limit {over}"
+        return KeyNumber(claim, name, paper, None, "not reached", note)
+    return KeyNumber(claim, name, paper, value, f"{value:g}", over)
+
+
+def _meet(claim: Claim, frame: pd.DataFrame) -> KeyNumber:
+    name, paper = "NFAC vs CACLA", claim.paper["nfac vs cacla"]
+    rows = frame[frame["env"] == claim.env]
+    medians = rows.groupby(["agent", "episode"])["best"].median().rename("median").reset_index()
+    labels = rows.groupby("agent")["label"].nunique()
+    if not {"nfac", "cacla"} <= set(labels.index):
+        return KeyNumber(claim, name, paper, None, "n/a (needs NFAC and CACLA runs)", "")
+    if labels["nfac"] > 1 or labels["cacla"] > 1:  # several variants: the pair is ambiguous
+        return KeyNumber(claim, name, paper, None, "n/a (several NFAC or CACLA labels)", "")
+    a, b = (medians[medians["agent"] == agent] for agent in ("nfac", "cacla"))
+    common = a.merge(b, on="episode")
+    last = common.iloc[-1]
+    episode = medians_meet(a, b)
+    if episode is None:
+        note = (
+            f"at the last common episode ({last['episode']}): "
+            f"NFAC {last['median_x']:g}, CACLA {last['median_y']:g}"
+        )
+        text = f"not reached (data ends at episode {last['episode']})"
+        return KeyNumber(claim, name, paper, None, text, note)
+    note = f"both medians {last['median_x']:g} from episode {episode} to {last['episode']}"
+    return KeyNumber(claim, name, paper, float(episode), str(episode), note)

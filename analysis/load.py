@@ -1,0 +1,346 @@
+"""Read the results store into one tidy frame, refusing anything that is not what it claims to be.
+
+Accepted inputs: run directories (``results.parquet`` + ``manifest.json``), campaign directories
+(``manifest.json`` + ``chunks/*.parquet``), directories holding either further down, Parquet files,
+and globs of any of these. Directories with tuning output (``tuning_summary.json``, ``plots/*.png``,
+directly or in ``tuning/``) contribute a tuning section.
+
+Every problem raises :class:`ResultsError` with a one-line message: which file, what is wrong,
+how to fix it.
+"""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+
+from analysis.spec import ENVS
+
+PathLike = str | os.PathLike[str]
+
+# Column -> expected kind. Required columns must be present; optional ones are checked if present.
+REQUIRED = {
+    "agent": "string",
+    "env": "string",
+    "seed": "integer",
+    "episode": "integer",
+    "steps": "integer",
+    "goal": "bool",
+}
+OPTIONAL = {"best": "integer", "diverged": "bool", "label": "string", "variant": "string"}
+
+RUN = ["env", "agent", "label", "seed"]  # one run; `label` defaults to the agent name
+CURVE = ["env", "agent", "label"]  # one curve in the figures = all runs of a label
+
+
+class ResultsError(Exception):
+    """Unusable results. The message is a single line naming the file, the problem and the fix."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(" ".join(str(message).split()))  # collapse any newline from a library
+
+
+@dataclass(frozen=True)
+class Manifest:
+    path: Path
+    data: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Tuning:
+    path: Path
+    summary: dict[str, Any]
+    plots: tuple[Path, ...]
+
+
+@dataclass(frozen=True)
+class ResultsStore:
+    """Everything the report needs from disk: the tidy frame and its provenance."""
+
+    frame: pd.DataFrame
+    files: tuple[Path, ...]
+    manifests: tuple[Manifest, ...]
+    tuning: tuple[Tuning, ...]
+
+
+def load_store(paths: PathLike | Iterable[PathLike]) -> ResultsStore:
+    """Load results, manifests and tuning output from directories, Parquet files or globs."""
+    targets = _expand(paths)
+    files = find_result_files(targets)
+    return ResultsStore(
+        frame=read_results(files),
+        files=tuple(files),
+        manifests=tuple(find_manifests(files)),
+        tuning=tuple(find_tuning(targets)),
+    )
+
+
+def load_results(paths: PathLike | Iterable[PathLike]) -> pd.DataFrame:
+    """The tidy results frame (one row per run and episode, with `label` and `best`)."""
+    return read_results(find_result_files(_expand(paths)))
+
+
+# --- finding files ---------------------------------------------------------------------------
+
+
+def _expand(paths: PathLike | Iterable[PathLike]) -> list[Path]:
+    """Arguments -> existing paths, with globs expanded (quoted globs reach us unexpanded)."""
+    if isinstance(paths, str | os.PathLike):
+        paths = [paths]
+    out: list[Path] = []
+    for raw in paths:
+        text = os.fspath(raw)
+        if any(ch in text for ch in "*?["):
+            matches = [Path(m) for m in sorted(glob.glob(text, recursive=True))]
+            matches = [m for m in matches if m.is_dir() or m.suffix == ".parquet"]
+            if not matches:
+                raise ResultsError(
+                    f"{text}: the pattern matches no directory or .parquet file; check the path"
+                )
+            out.extend(matches)
+        elif not Path(text).exists():
+            raise ResultsError(f"{text}: no such file or directory; check the path")
+        else:
+            out.append(Path(text))
+    if not out:
+        raise ResultsError("no input given; pass run or campaign directories or .parquet files")
+    return out
+
+
+def find_result_files(targets: Iterable[Path]) -> list[Path]:
+    """All Parquet files under the targets, each once, in a stable order."""
+    files: list[Path] = []
+    for target in targets:
+        files.extend(_parquet_files(target))
+    unique = list(dict.fromkeys(f.resolve() for f in files))  # a file passed twice is read once
+    if not unique:
+        names = ", ".join(str(t) for t in targets)
+        raise ResultsError(
+            f"{names}: no results found (no results.parquet or chunks/*.parquet); "
+            "point nfac-report at a run or campaign directory written by nfac-train"
+        )
+    return unique
+
+
+def _parquet_files(target: Path) -> list[Path]:
+    if target.is_file():
+        if target.suffix != ".parquet":
+            raise ResultsError(
+                f"{target}: not a .parquet file; pass a run or campaign directory or .parquet files"
+            )
+        return [target]
+    found = _results_in(target)
+    if not found:  # e.g. a directory of run directories (a Hydra multirun)
+        found = sorted(target.rglob("results.parquet")) + sorted(target.rglob("chunks/*.parquet"))
+    # Skip hidden temporaries left by atomic writes (".x.parquet" before the rename).
+    found = [f for f in found if not f.name.startswith(".")]
+    if not found and not _tuning_dirs(target):
+        raise ResultsError(
+            f"{target}: no results found (expected results.parquet or chunks/*.parquet here or "
+            "below); point nfac-report at a run or campaign directory written by nfac-train"
+        )
+    return found
+
+
+def _results_in(directory: Path) -> list[Path]:
+    direct = [directory / "results.parquet"] if (directory / "results.parquet").is_file() else []
+    return direct + sorted((directory / "chunks").glob("*.parquet"))
+
+
+def find_manifests(files: Iterable[Path]) -> list[Manifest]:
+    """The manifest beside each results file (run dir) or above its chunks/ (campaign dir)."""
+    seen: dict[Path, Manifest] = {}
+    for f in files:
+        home = f.parent.parent if f.parent.name == "chunks" else f.parent
+        path = home / "manifest.json"
+        if path.is_file() and path not in seen:
+            seen[path] = Manifest(path, _read_json(path))
+    return list(seen.values())
+
+
+def find_tuning(targets: Iterable[Path]) -> list[Tuning]:
+    """Tuning output in any target directory or its `tuning/` subdirectory."""
+    found: list[Tuning] = []
+    for target in targets:
+        for d in _tuning_dirs(target):
+            summary = _read_json(d / "tuning_summary.json")
+            found.append(Tuning(d, summary, tuple(sorted((d / "plots").glob("*.png")))))
+    return found
+
+
+def _tuning_dirs(target: Path) -> list[Path]:
+    if not target.is_dir():
+        return []
+    return [d for d in (target, target / "tuning") if (d / "tuning_summary.json").is_file()]
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise ResultsError(
+            f"{path}: not valid JSON ({exc.msg} at line {exc.lineno}); regenerate or repair it"
+        ) from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ResultsError(f"{path}: cannot read it ({exc}); check its permissions") from exc
+    if not isinstance(data, dict):
+        raise ResultsError(f"{path}: expected a JSON object, found {type(data).__name__}")
+    return data
+
+
+# --- reading and checking --------------------------------------------------------------------
+
+
+def read_results(files: Iterable[Path]) -> pd.DataFrame:
+    """Read, check and combine Parquet files; add `label`, `diverged` and (checked) `best`."""
+    files = list(files)
+    if not files:
+        raise ResultsError("no results files to read; pass run or campaign directories")
+    parts = []
+    for i, path in enumerate(files):
+        part = _check_schema(_read_parquet(path), path)
+        part["_file"] = i
+        parts.append(part)
+    frame = pd.concat(parts, ignore_index=True)
+    if frame.empty:
+        names = ", ".join(str(f) for f in files)
+        raise ResultsError(f"{names}: the files hold no rows; the runs wrote nothing yet")
+    _check_duplicates(frame, files)
+    frame = frame.sort_values(RUN + ["episode"], ignore_index=True)
+    _check_episodes(frame, files)
+    frame = _with_best(frame, files)
+    front = RUN + ["episode", "steps", "goal", "best", "diverged"]
+    return frame[front + [c for c in frame.columns if c not in front and c != "_file"]]
+
+
+def _read_parquet(path: Path) -> pd.DataFrame:
+    try:
+        return pq.read_table(path).to_pandas()
+    except Exception as exc:  # pyarrow raises ArrowInvalid, OSError, ... on corrupt files
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ResultsError(
+            f"{path}: cannot read it as Parquet ({reason}); the file is corrupt or truncated — "
+            "delete it and re-run the campaign to regenerate it"
+        ) from exc
+
+
+def _check_schema(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
+    missing = [c for c in REQUIRED if c not in frame.columns]
+    if missing:
+        names = ", ".join(repr(c) for c in missing)
+        raise ResultsError(
+            f"{path}: missing column(s) {names}; results need {', '.join(REQUIRED)} — "
+            "was it written by nfac-train? regenerate it with the current version"
+        )
+    frame = frame.copy()
+    for column, kind in {**REQUIRED, **OPTIONAL}.items():
+        if column in frame.columns:
+            frame[column] = _coerce(frame[column], kind, path)
+    for column in ("agent", "env"):
+        frame[column] = frame[column].str.strip().str.lower()
+    unknown = sorted(set(frame["env"]) - set(ENVS))
+    if unknown:
+        raise ResultsError(
+            f"{path}: unknown env {unknown[0]!r}; the analysis knows {', '.join(ENVS)} "
+            "(add an EnvSpec to analysis/spec.py for a new world)"
+        )
+    for column, low in (("episode", 1), ("steps", 0)):
+        bad = frame[column] < low
+        if bad.any():
+            value = frame.loc[bad, column].iloc[0]
+            raise ResultsError(f"{path}: column {column!r} holds {value}, expected >= {low}")
+    if "label" not in frame.columns:
+        frame["label"] = frame["agent"]
+        if "variant" in frame.columns:  # distinct configs of one agent become distinct curves
+            frame["label"] = frame["agent"] + " (" + frame["variant"] + ")"
+    if "diverged" not in frame.columns:
+        frame["diverged"] = False
+    return frame
+
+
+def _coerce(column: pd.Series, kind: str, path: Path) -> pd.Series:
+    name = column.name
+    if column.isna().any():
+        row = int(np.flatnonzero(column.isna().to_numpy())[0])
+        raise ResultsError(
+            f"{path}: column {name!r} has missing values (first at row {row}); "
+            "every row needs one — regenerate the file"
+        )
+    dtype = column.dtype
+    if kind == "string" and (
+        pd.api.types.is_string_dtype(dtype) or isinstance(dtype, pd.CategoricalDtype)
+    ):
+        if column.map(lambda v: isinstance(v, str)).all():
+            return column.astype(str)
+    elif kind == "integer" and pd.api.types.is_integer_dtype(dtype):
+        return column.astype("int64")
+    elif kind == "bool" and pd.api.types.is_bool_dtype(dtype):
+        return column.astype(bool)
+    raise ResultsError(
+        f"{path}: column {name!r} has dtype {dtype}, expected {kind} values; "
+        "regenerate the file with nfac-train"
+    )
+
+
+def _run_text(row: pd.Series) -> str:
+    label = "" if row["label"] == row["agent"] else f", label={row['label']}"
+    return f"run (agent={row['agent']}, env={row['env']}, seed={row['seed']}{label})"
+
+
+def _check_duplicates(frame: pd.DataFrame, files: list[Path]) -> None:
+    dup = frame.duplicated(RUN + ["episode"], keep=False)
+    if not dup.any():
+        return
+    first = frame[dup].iloc[0]
+    same = frame[dup].loc[lambda d: (d[RUN + ["episode"]] == first[RUN + ["episode"]]).all(axis=1)]
+    where = " and ".join(str(files[i]) for i in dict.fromkeys(same["_file"]))
+    raise ResultsError(
+        f"{where}: duplicate rows for {_run_text(first)} episode {first['episode']} "
+        f"({int(dup.sum())} duplicated rows in all); the same run is stored twice — "
+        "pass each run or campaign once, or delete the duplicate file"
+    )
+
+
+def _check_episodes(frame: pd.DataFrame, files: list[Path]) -> None:
+    """Each run must hold every episode 1..N (no duplicates, so min 1 and max == count)."""
+    ep = frame.groupby(RUN, sort=False)["episode"].agg(["min", "max", "size"])
+    bad = ep[(ep["min"] != 1) | (ep["max"] != ep["size"])]
+    if bad.empty:
+        return
+    key = bad.index[0]
+    row = pd.Series(dict(zip(RUN, key, strict=True)))
+    rows = frame[(frame[RUN] == row[RUN]).all(axis=1)]
+    where = " and ".join(str(files[i]) for i in dict.fromkeys(rows["_file"]))
+    lo, hi, n = bad.iloc[0]
+    raise ResultsError(
+        f"{where}: {_run_text(row)} holds {n} episodes between {lo} and {hi}, not every episode "
+        "from 1; part of the run is missing — re-run the campaign to complete it"
+    )
+
+
+def _with_best(frame: pd.DataFrame, files: list[Path]) -> pd.DataFrame:
+    """Best-so-far steps per run: running min on lower-is-better worlds, running max otherwise."""
+    runs = frame.groupby(RUN, sort=False)["steps"]
+    lower = frame["env"].map(lambda e: ENVS[e].lower_is_better).to_numpy(dtype=bool)
+    best = np.where(lower, runs.cummin(), runs.cummax()).astype("int64")
+    if "best" in frame.columns:
+        wrong = frame["best"].to_numpy() != best
+        if wrong.any():
+            i = int(np.flatnonzero(wrong)[0])
+            row = frame.iloc[i]
+            raise ResultsError(
+                f"{files[row['_file']]}: column 'best' disagrees with the best-so-far of 'steps' "
+                f"for {_run_text(row)} at episode {row['episode']} (stored {row['best']}, "
+                f"recomputed {best[i]}); the writer has a bug — drop the column or fix the writer"
+            )
+    frame["best"] = best
+    return frame
