@@ -96,8 +96,7 @@ def _panels(data: pd.DataFrame, draw: Draw, title: str) -> Figure:
                 curve = rows[(rows["agent"] == pair[0]) & (rows["label"] == pair[1])]
                 draw(ax, curve, spec, colors[pair], _legend_name(pair[1], curve["n"]))
             ax.set_xlim(0, x_limit(int(rows["episode"].max()), spec))
-            # Curves fall on Acrobot and rise on Cartpole: keep the legend off their ends.
-            ax.legend(loc="upper right" if spec.lower_is_better else "lower right")
+            ax.legend(loc="best")  # fast enough here (< 0.1 s for 3 x 3000 points)
         fig.suptitle(title)
     return fig
 
@@ -118,5 +117,6 @@ def _save(fig: Figure, out_dir: str | Path, stem: str) -> list[Path]:
     png, svg = out_dir / f"{stem}.png", out_dir / f"{stem}.svg"
     with mpl.rc_context(_RC):
         fig.savefig(png, dpi=150, metadata={"Software": None})
+        fig.set_layout_engine("none")  # keep the layout just computed: it is the slow part
         fig.savefig(svg, metadata={"Date": None})
     return [png, svg]

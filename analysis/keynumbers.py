@@ -21,7 +21,6 @@ available episode, labelled as such.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,25 +119,28 @@ def medians_meet(a: pd.DataFrame, b: pd.DataFrame) -> int | None:
 
 def key_numbers(frame: pd.DataFrame) -> list[KeyNumber]:
     """All key numbers for the environments present in `frame`, paper values alongside."""
+    # Split once: filtering millions of rows by string per claim and curve is the slow part.
+    by_env = dict(tuple(frame.groupby("env")))
+    runs_of = dict(tuple(frame.groupby(CURVE)))
+    success_of = dict(tuple(success_curves(frame).groupby(CURVE)))
     out: list[KeyNumber] = []
-    success = success_curves(frame)
     for claim in CLAIMS:
-        if claim.env not in set(frame["env"]):
+        if claim.env not in by_env:
             continue
         if claim.key == "cartpole_medians_meet":
-            out.append(_meet(claim, frame))
+            out.append(_meet(claim, by_env[claim.env]))
             continue
-        for agent, label, runs in _curves(frame, claim.env):
+        for agent, label in _pairs(by_env[claim.env]):
+            key = (claim.env, agent, label)
             name = display_name(label)
             paper = claim.paper.get(agent, "—") if label == agent else "—"
-            if runs is None:
+            if key not in runs_of:
                 out.append(KeyNumber(claim, name, paper, None, "no runs", ""))
             elif claim.key == "acrobot_q75_1000":
-                out.append(_quantile_at(claim, name, paper, runs, episode=1000, q=0.75))
+                out.append(_quantile_at(claim, name, paper, runs_of[key], episode=1000, q=0.75))
             else:
                 fraction = 0.75 if claim.key == "acrobot_goal_75" else 0.25
-                curve = success[(success[CURVE] == (claim.env, agent, label)).all(axis=1)]
-                out.append(_first_fraction(claim, name, paper, curve, fraction))
+                out.append(_first_fraction(claim, name, paper, success_of[key], fraction))
     return out
 
 
@@ -151,13 +153,11 @@ def key_numbers_table(frame: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["claim", "curve", "paper", "ours", "note"])
 
 
-def _curves(frame: pd.DataFrame, env: str) -> Iterator[tuple[str, str, pd.DataFrame | None]]:
-    """(agent, label, rows) per curve of `env`; NFAC and CACLA appear even without runs."""
-    rows = frame[frame["env"] == env]
-    pairs = curve_pairs(rows) + [(a, a) for a in ("nfac", "cacla") if a not in set(rows["agent"])]
-    for agent, label in curve_order(pairs):
-        runs = rows[(rows["agent"] == agent) & (rows["label"] == label)]
-        yield agent, label, (runs if not runs.empty else None)
+def _pairs(rows: pd.DataFrame) -> list[tuple[str, str]]:
+    """The curves of one world; NFAC and CACLA appear even without runs (as 'no runs')."""
+    present = curve_pairs(rows)
+    agents = {agent for agent, _ in present}
+    return curve_order(present + [(a, a) for a in ("nfac", "cacla") if a not in agents])
 
 
 def _share(row: pd.Series) -> str:
@@ -195,9 +195,8 @@ def _quantile_at(
     return KeyNumber(claim, name, paper, value, f"{value:g}", over)
 
 
-def _meet(claim: Claim, frame: pd.DataFrame) -> KeyNumber:
+def _meet(claim: Claim, rows: pd.DataFrame) -> KeyNumber:
     name, paper = "NFAC vs CACLA", claim.paper["nfac vs cacla"]
-    rows = frame[frame["env"] == claim.env]
     medians = rows.groupby(["agent", "episode"])["best"].median().rename("median").reset_index()
     labels = rows.groupby("agent")["label"].nunique()
     if not {"nfac", "cacla"} <= set(labels.index):

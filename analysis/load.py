@@ -210,7 +210,18 @@ def read_results(files: Iterable[Path]) -> pd.DataFrame:
         part = _check_schema(_read_parquet(path), path)
         part["_file"] = i
         parts.append(part)
-    frame = pd.concat(parts, ignore_index=True)
+    return _combine(pd.concat(parts, ignore_index=True), files)
+
+
+def check_frame(frame: pd.DataFrame, source: str = "<frame>") -> pd.DataFrame:
+    """Check an in-memory results frame and add `label`, `diverged` and `best`, as on loading."""
+    part = _check_schema(frame, Path(source))
+    part["_file"] = 0
+    return _combine(part, [Path(source)])
+
+
+def _combine(frame: pd.DataFrame, files: list[Path]) -> pd.DataFrame:
+    """Checks across files (duplicates, complete runs, best-so-far), then a tidy column order."""
     if frame.empty:
         names = ", ".join(str(f) for f in files)
         raise ResultsError(f"{names}: the files hold no rows; the runs wrote nothing yet")
@@ -247,7 +258,7 @@ def _check_schema(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
             frame[column] = _coerce(frame[column], kind, path)
     for column in ("agent", "env"):
         frame[column] = frame[column].str.strip().str.lower()
-    unknown = sorted(set(frame["env"]) - set(ENVS))
+    unknown = sorted(set(frame["env"].unique()) - set(ENVS))
     if unknown:
         raise ResultsError(
             f"{path}: unknown env {unknown[0]!r}; the analysis knows {', '.join(ENVS)} "
@@ -279,7 +290,8 @@ def _coerce(column: pd.Series, kind: str, path: Path) -> pd.Series:
     if kind == "string" and (
         pd.api.types.is_string_dtype(dtype) or isinstance(dtype, pd.CategoricalDtype)
     ):
-        if column.map(lambda v: isinstance(v, str)).all():
+        values = column.unique()  # object columns may mix types; check each distinct value once
+        if all(isinstance(v, str) for v in values):
             return column.astype(str)
     elif kind == "integer" and pd.api.types.is_integer_dtype(dtype):
         return column.astype("int64")
@@ -330,7 +342,8 @@ def _check_episodes(frame: pd.DataFrame, files: list[Path]) -> None:
 def _with_best(frame: pd.DataFrame, files: list[Path]) -> pd.DataFrame:
     """Best-so-far steps per run: running min on lower-is-better worlds, running max otherwise."""
     runs = frame.groupby(RUN, sort=False)["steps"]
-    lower = frame["env"].map(lambda e: ENVS[e].lower_is_better).to_numpy(dtype=bool)
+    lower_envs = [name for name, spec in ENVS.items() if spec.lower_is_better]
+    lower = frame["env"].isin(lower_envs).to_numpy()
     best = np.where(lower, runs.cummin(), runs.cummax()).astype("int64")
     if "best" in frame.columns:
         wrong = frame["best"].to_numpy() != best
