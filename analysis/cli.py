@@ -42,7 +42,9 @@ def parser() -> argparse.ArgumentParser:
         "add a tuning section",
     )
     p.add_argument("-o", "--out", type=Path, help="output directory (default: DIR/report)")
-    p.add_argument("--title", default="NFAC: Figure 2 and key numbers, recreated")
+    p.add_argument(
+        "--title", default="NFAC: Figure 2 and key numbers, recreated", help="report title"
+    )
     p.add_argument(
         "--resamples", type=int, default=2000, help="bootstrap resamples (default: 2000)"
     )

@@ -169,12 +169,11 @@ def find_manifests(files: Iterable[Path]) -> list[Manifest]:
 
 def find_tuning(targets: Iterable[Path]) -> list[Tuning]:
     """Tuning output in any target directory or its `tuning/` subdirectory."""
-    found: list[Tuning] = []
-    for target in targets:
-        for d in _tuning_dirs(target):
-            summary = _read_json(d / "tuning_summary.json")
-            found.append(Tuning(d, summary, tuple(sorted((d / "plots").glob("*.png")))))
-    return found
+    dirs = dict.fromkeys(d.resolve() for t in targets for d in _tuning_dirs(t))  # each once
+    return [
+        Tuning(d, _read_json(d / "tuning_summary.json"), tuple(sorted((d / "plots").glob("*.png"))))
+        for d in dirs
+    ]
 
 
 def _tuning_dirs(target: Path) -> list[Path]:

@@ -72,6 +72,9 @@ def test_tuning_directory_is_found(tmp_path: Path) -> None:
     (tuning,) = load_store(tmp_path).tuning
     assert tuning.summary == {"best": 1}
     assert [p.name for p in tuning.plots] == ["history.png"]
+    # A tuning directory without results may be passed beside the results.
+    store = load_store([tmp_path / "tuning", tmp_path])
+    assert len(store.tuning) == 1 and len(store.files) == 1  # found twice, shown once
 
 
 def _one_line_error(paths: object) -> str:
