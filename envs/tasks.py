@@ -38,6 +38,7 @@ class Acrobot:
     name = "acrobot"
     goal_height = 0.99
     warmup_steps = 0
+    lower_is_better = True  # the measure is steps to reach the goal
 
     def __init__(self, model: mujoco.MjModel):
         # link lengths from the compiled geometry (box half-lengths along z)
@@ -73,6 +74,10 @@ class Acrobot:
         reward = np.where(goal, 1.0, np.where(timeout, peak, 0.0))
         return Outcome(reward, goal, timeout, peak)
 
+    def measure(self, steps, terminated, truncated) -> tuple[np.ndarray, np.ndarray]:
+        """(steps to reach the goal, 500 if not reached; goal reached)."""
+        return np.where(terminated, steps, MAX_STEPS), np.asarray(terminated, dtype=bool)
+
 
 class Cartpole:
     """Balance: start upright after a random push, fail when the pole hits the ground or a stop.
@@ -82,6 +87,7 @@ class Cartpole:
 
     name = "cartpole"
     warmup_steps = 5
+    lower_is_better = False  # the measure is steps the pole stayed up
     push_range = (2.5, 5.0)  # N, magnitude of the push during the first warm-up step
 
     def __init__(self, model: mujoco.MjModel):
@@ -124,6 +130,10 @@ class Cartpole:
         timeout = ~failed & (steps >= MAX_STEPS)
         reward = np.where(failed, -1.0, 1.0)
         return Outcome(reward, failed, timeout, memory)
+
+    def measure(self, steps, terminated, truncated) -> tuple[np.ndarray, np.ndarray]:
+        """(steps the pole stayed up: the failing step does not count, 500 = success; success)."""
+        return np.where(terminated, steps - 1, steps), np.asarray(truncated, dtype=bool)
 
 
 TASKS = {"acrobot": Acrobot, "cartpole": Cartpole}

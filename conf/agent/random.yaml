@@ -1,0 +1,2 @@
+# Uniform random actions: the baseline curve.
+name: random

@@ -1,0 +1,93 @@
+"""CACLA (Van Hasselt & Wiering 2007), online, batched over a population.
+
+At every decision step, with the critic before its update:
+  delta = r + gamma V(s') (1 - absorbing) - V(s)
+  critic: one SGD step on (V(s) - target)^2 / 2 with rate alpha_critic;
+  actor:  if delta > 0, one SGD step on (pi(s) - a)^2 / 2 toward the executed action a with rate
+          alpha_actor; CACLA+Var makes that ceil(delta / sqrt(var)) steps, with the running
+          variance var <- (1 - beta) var + beta delta^2 (initially 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from nfac.agents.common import Updates, rows, stacked_init
+from nfac.config import AgentConfig
+from nfac.explore import Streams
+from nfac.nets import MLP
+
+
+class CACLA:
+    def __init__(
+        self,
+        cfg: AgentConfig,
+        obs_dim: int,
+        capacity: int,
+        explore,
+        init_rngs: list[np.random.Generator],
+        explore_rngs: list[np.random.Generator],
+    ):
+        n = len(init_rngs)
+        self.cfg, self.explore = cfg, explore
+        self.streams = Streams(explore_rngs)
+        self.actor = MLP(obs_dim, cfg.actor_hidden, 1, squash_output=True)
+        self.critic = MLP(obs_dim, cfg.critic_hidden, 1, squash_output=False)
+        self.theta_actor = stacked_init(self.actor, init_rngs)
+        self.theta_critic = stacked_init(self.critic, init_rngs)
+        self.variance = np.ones(n)
+        self.busy = np.zeros(n, dtype=bool)  # online: an episode's end needs no extra work
+        self.diverged = np.zeros(n, dtype=bool)
+        self.sq_delta = np.zeros(n)  # this episode's sum of delta^2: reported as critic error
+        self.decisions = np.zeros(n, dtype=np.int64)
+        self._ended = np.zeros(0, dtype=np.int64)
+
+    def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x = torch.from_numpy(obs)[:, None, :]
+        u = self.actor.output(self.theta_actor[rows(idx)], x)[:, 0, 0].numpy()
+        return u, self.explore(u, idx, self.streams)
+
+    def observe(self, idx, s, u, a, r, discount, s2, absorbing) -> None:
+        t = rows(idx)
+        x, x2 = torch.from_numpy(s)[:, None, :], torch.from_numpy(s2)[:, None, :]
+        col = lambda v: torch.from_numpy(np.asarray(v, dtype=np.float64))[:, None, None]  # noqa: E731
+
+        critic = self.theta_critic[t]
+        v = self.critic.output(critic, x)
+        target = col(r) + col(discount) * self.critic.output(critic, x2) * (1 - col(absorbing))
+        delta = target - v
+        critic -= self.cfg.alpha_critic * self.critic.gradient(critic, x, lambda _: -delta)
+        self.theta_critic[t] = critic
+
+        delta_np = delta[:, 0, 0].numpy()
+        if self.cfg.variance:
+            var = (1 - self.cfg.beta) * self.variance[idx] + self.cfg.beta * delta_np**2
+            self.variance[idx] = var
+            times = np.where(delta_np > 0, np.ceil(delta_np / np.sqrt(var)), 0)
+        else:
+            times = (delta_np > 0).astype(np.float64)
+        actor, target_a = self.theta_actor[t], col(a)
+        for k in range(int(np.nan_to_num(times, nan=0.0).max(initial=0))):
+            chosen = col(times > k)
+            step = self.actor.gradient(actor, x, lambda y, c=chosen: (y - target_a) * c)
+            actor -= self.cfg.alpha_actor * step
+        self.theta_actor[t] = actor
+
+        self.sq_delta[idx] += delta_np**2
+        self.decisions[idx] += 1
+        finite = np.isfinite(delta_np) & torch.isfinite(actor).all(1).numpy()
+        self.diverged[idx] |= ~(finite & torch.isfinite(critic).all(1).numpy())
+
+    def end_episode(self, idx: np.ndarray) -> None:
+        self._ended = np.concatenate([self._ended, idx])
+
+    def work(self) -> Updates:
+        idx, self._ended = self._ended, np.zeros(0, dtype=np.int64)
+        out = Updates.trivial(idx)
+        out.critic_error = self.sq_delta[idx] / np.maximum(self.decisions[idx], 1)
+        self.sq_delta[idx], self.decisions[idx] = 0.0, 0
+        return out
+
+    def pending(self) -> bool:
+        return len(self._ended) > 0

@@ -1,0 +1,144 @@
+"""Neural Fitted Actor-Critic (Zimmer, Boniface, Dutech 2016), batched over a population.
+
+After each episode, on that episode's transitions only (on-policy):
+  1. actor first: delta = r + gamma V(s') (1 - absorbing) - V(s) with the critic *before* this
+     update; fit the actor by iRprop- toward the executed action a where delta > 0 and toward its
+     own output u where delta <= 0 (eq. 5; the second term can be switched off);
+  2. critic second, fitted V iteration: targets r + gamma V_k(s') (1 - absorbing), fit V_{k+1} by
+     iRprop- (optionally from a fresh initialisation), until the fit error settles twice in a row
+     or the iteration cap.
+Agents advance through these stages independently: every call of ``work`` runs one Rprop epoch
+for every agent fitting its actor and one for every agent fitting its critic, whatever iteration
+it is in, so nobody waits for the population's slowest fit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from nfac.agents.common import Updates, rows, stacked_init
+from nfac.buffer import EpisodeBuffer
+from nfac.config import AgentConfig
+from nfac.explore import Streams
+from nfac.fit import NONE, Fitting
+from nfac.nets import MLP
+
+CRITIC_RESTART_SCALE = 0.025  # "from scratch": critic weights uniform in [-0.025, 0.025]
+
+
+class NFAC:
+    def __init__(
+        self,
+        cfg: AgentConfig,
+        obs_dim: int,
+        capacity: int,
+        explore,
+        init_rngs: list[np.random.Generator],
+        explore_rngs: list[np.random.Generator],
+    ):
+        n = len(init_rngs)
+        self.cfg, self.explore, self.init_rngs = cfg, explore, init_rngs
+        self.streams = Streams(explore_rngs)
+        self.actor = MLP(obs_dim, cfg.actor_hidden, 1, squash_output=True)
+        self.critic = MLP(obs_dim, cfg.critic_hidden, 1, squash_output=False)
+        self.theta_actor = stacked_init(self.actor, init_rngs)
+        self.theta_critic = stacked_init(self.critic, init_rngs)
+        self.buffer = EpisodeBuffer(n, capacity, obs_dim)
+        self.actor_fit = Fitting(
+            self.actor, n, capacity, cfg.actor_tolerance, cfg.actor_epochs, cfg.error_function
+        )
+        self.critic_fit = Fitting(
+            self.critic, n, capacity, cfg.critic_tolerance, cfg.critic_epochs, cfg.error_function
+        )
+        self.busy = np.zeros(n, dtype=bool)  # between the end of an episode and its update's end
+        self.diverged = np.zeros(n, dtype=bool)
+        self.iteration = np.zeros(n, dtype=np.int64)
+        self.iteration_error = np.full(n, np.nan)
+        self.iteration_calm = np.zeros(n, dtype=np.int64)
+        self.epochs = np.zeros(n, dtype=np.int64)
+
+    # -- acting ------------------------------------------------------------------------------
+    def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Greedy actions u and executed (exploratory) actions a for agents ``idx``."""
+        x = torch.from_numpy(obs)[:, None, :]
+        u = self.actor.output(self.theta_actor[rows(idx)], x)[:, 0, 0].numpy()
+        return u, self.explore(u, idx, self.streams)
+
+    def observe(self, idx, s, u, a, r, discount, s2, absorbing) -> None:
+        self.buffer.add(idx, s, u, a, r, discount, s2, absorbing)
+
+    # -- updating ----------------------------------------------------------------------------
+    def end_episode(self, idx: np.ndarray) -> None:
+        """Start the update of agents ``idx``: build the actor's targets and start its fit."""
+        if len(idx) == 0:
+            return
+        self.busy[idx] = True
+        self.epochs[idx] = 0
+        d = self.buffer.batch(idx)
+        v = self._values(idx, d["s"])
+        target = d["r"] + d["discount"] * self._values(idx, d["s2"]) * (1 - d["absorbing"])
+        improved = (target - v) > 0
+        y = torch.where(improved, d["a"], d["u"])
+        use = improved | torch.tensor(self.cfg.actor_on_nonpositive)
+        self.actor_fit.start(idx, d["s"], y, d["valid"] * use, self.buffer.length[idx])
+        self.iteration[idx] = 0
+        self.iteration_error[idx] = np.nan
+        self.iteration_calm[idx] = 0
+
+    def _values(self, idx: np.ndarray, s: torch.Tensor) -> torch.Tensor:
+        return self.critic.output(self.theta_critic[rows(idx)], s)
+
+    def _next_critic_iteration(self, idx: np.ndarray) -> None:
+        """Targets from the current critic V_k, then (optionally) a fresh critic to fit V_{k+1}."""
+        if len(idx) == 0:
+            return
+        d = self.buffer.batch(idx)
+        target = d["r"] + d["discount"] * self._values(idx, d["s2"]) * (1 - d["absorbing"])
+        if self.cfg.critic_from_scratch:
+            self.theta_critic[rows(idx)] = stacked_init(
+                self.critic, [self.init_rngs[i] for i in idx], CRITIC_RESTART_SCALE
+            )
+        self.iteration[idx] += 1
+        self.critic_fit.start(idx, d["s"], target, d["valid"], self.buffer.length[idx])
+
+    def work(self) -> Updates:
+        """One Rprop epoch for every fitting agent; returns the agents whose update ended."""
+        finished = []
+        done, bad = self.actor_fit.epoch(self.theta_actor)
+        if len(done):
+            finished.append(self._stop(done[bad], diverged=True))
+            done = done[~bad]
+            self.epochs[done] += self.actor_fit.epochs[done]
+            self._next_critic_iteration(done)
+
+        done, bad = self.critic_fit.epoch(self.theta_critic)
+        if len(done):
+            finished.append(self._stop(done[bad], diverged=True))
+            done = done[~bad]
+            self.epochs[done] += self.critic_fit.epochs[done]
+            error = self.critic_fit.mse[done]
+            settled = np.abs(error - self.iteration_error[done]) < self.cfg.iteration_tolerance
+            self.iteration_calm[done] = np.where(settled, self.iteration_calm[done] + 1, 0)
+            self.iteration_error[done] = error
+            last = (self.iteration_calm[done] >= 2) | (
+                self.iteration[done] >= self.cfg.fitted_iterations
+            )
+            self._next_critic_iteration(done[~last])
+            finished.append(self._stop(done[last]))
+        return Updates.concat(finished) if finished else Updates.trivial(NONE)
+
+    def _stop(self, idx: np.ndarray, diverged: bool = False) -> Updates:
+        """End the update of agents ``idx`` (finished, or diverged and frozen from now on)."""
+        self.diverged[idx] |= diverged
+        self.busy[idx] = False
+        self.buffer.clear(idx)
+        return Updates(
+            idx,
+            self.iteration_error[idx].copy(),
+            self.iteration[idx].copy(),
+            self.epochs[idx].copy(),
+        )
+
+    def pending(self) -> bool:
+        return bool(self.busy.any())

@@ -1,0 +1,71 @@
+"""Command-line entry points (Hydra at the edge: configs are composed here and handed over)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import hydra
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from nfac.config import ConfigError, TrainConfig, from_dict
+from nfac.loop import PopulationRun
+from nfac.results import manifest, write_json, write_parquet
+
+
+def fail(prog: str, message: str) -> None:
+    """A one-line error for the user, no traceback."""
+    print(f"{prog}: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def resolve(cfg: DictConfig, prog: str) -> tuple[TrainConfig, dict]:
+    plain = OmegaConf.to_container(cfg, resolve=True)
+    try:
+        return from_dict(plain), plain
+    except ConfigError as e:
+        fail(prog, str(e))
+        raise  # unreachable
+
+
+def run_population(cfg: TrainConfig, out: Path, plain: dict) -> None:
+    """Train, then write ``results.parquet`` and ``manifest.json`` in ``out``."""
+    n = cfg.population
+    run = PopulationRun(cfg)
+    bar = tqdm(
+        total=n * cfg.episodes,
+        unit="ep",
+        disable=not cfg.progress,
+        dynamic_ncols=True,
+        desc=f"{cfg.agent.name} on {cfg.env.name}, {n} seeds",
+    )
+
+    def progress(done: int, at_goal: int) -> None:
+        bar.update(done)
+        bar.set_postfix_str(f"at goal {at_goal}/{n}", refresh=False)
+
+    with bar:
+        df = run.run(progress)
+    write_parquet(df, out / "results.parquet")
+    write_json(manifest(plain, cfg.seeds), out / "manifest.json")
+    last = df[df.episode == df.groupby("seed").episode.transform("max")]
+    q = np.percentile(last.best, [25, 50, 75])
+    print(
+        f"{cfg.agent.name} on {cfg.env.name}: best-so-far after {cfg.episodes} episodes, "
+        f"quartiles {q[0]:g} / {q[1]:g} / {q[2]:g} over {n} seeds; "
+        f"{int(df.diverged.any() and last.diverged.sum())} diverged; results in {out}"
+    )
+
+
+@hydra.main(version_base="1.3", config_path="pkg://conf", config_name="train")
+def _train(cfg: DictConfig) -> None:
+    train_cfg, plain = resolve(cfg, "nfac-train")
+    run_population(train_cfg, Path(HydraConfig.get().runtime.output_dir), plain)
+
+
+def train() -> None:
+    """``nfac-train env=acrobot agent=nfac seed=0 population=16 episodes=300``"""
+    _train()

@@ -1,0 +1,167 @@
+"""Typed configuration: every run is constructible from these dataclasses without Hydra.
+
+Hydra (``conf/``) only composes YAML into these shapes; ``from_dict`` checks and converts, and
+every invalid value raises ``ConfigError`` with a one-line message naming the field and its range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+AGENTS = ("nfac", "cacla", "random")
+WORLDS = ("acrobot", "cartpole")
+EXPLORATIONS = ("epsilon_greedy", "gaussian")
+
+
+class ConfigError(ValueError):
+    """An invalid configuration value; the message is one line, fit for a user."""
+
+
+def _check(ok: bool, name: str, value: Any, allowed: str) -> None:
+    if not ok:
+        raise ConfigError(f"invalid {name}={value!r}: must be {allowed}")
+
+
+@dataclass
+class EnvConfig:
+    """A world and how agents explore in it (the paper: epsilon-greedy on Acrobot, Gaussian on
+    Cartpole)."""
+
+    name: str = "acrobot"
+    integrator: str = "euler"
+    exploration: str = "epsilon_greedy"
+
+    def validate(self) -> None:
+        _check(self.name in WORLDS, "env.name", self.name, f"one of {', '.join(WORLDS)}")
+        _check(
+            self.integrator in ("euler", "rk4"), "env.integrator", self.integrator, "euler or rk4"
+        )
+        _check(
+            self.exploration in EXPLORATIONS,
+            "env.exploration",
+            self.exploration,
+            f"one of {', '.join(EXPLORATIONS)}",
+        )
+
+
+@dataclass
+class AgentConfig:
+    """Meta-parameters of NFAC, CACLA and the random baseline (unused ones are ignored)."""
+
+    name: str = "nfac"
+    gamma: float = 0.99
+    decision_each: int = 1  # action repeat: the agent decides every k physics steps
+    actor_hidden: int = 5  # the paper: 5 for both agents
+    critic_hidden: int = 25
+    epsilon: float = 0.05  # epsilon-greedy: probability of a uniform random action
+    sigma: float = 0.3  # Gaussian exploration: standard deviation (truncated to [-1, 1])
+    # NFAC
+    actor_on_nonpositive: bool = True  # eq. 5: fit u where delta <= 0 (the original's switch)
+    critic_from_scratch: bool = True  # re-initialise the critic before each fitted iteration
+    fitted_iterations: int = 30  # cap on fitted V iterations per update
+    iteration_tolerance: float = 1e-4  # stop iterating when the fit error settles to this
+    actor_tolerance: float = 1e-6  # Rprop fit stops when its MSE changes by less, twice
+    critic_tolerance: float = 1e-6
+    actor_epochs: int = 5000  # epoch caps of the original
+    critic_epochs: int = 10000
+    error_function: str = "squared"  # or "tanh", FANN's error function
+    # CACLA
+    alpha_actor: float = 0.01
+    alpha_critic: float = 0.01
+    variance: bool = False  # CACLA+Var
+    beta: float = 0.001
+
+    def validate(self) -> None:
+        _check(self.name in AGENTS, "agent.name", self.name, f"one of {', '.join(AGENTS)}")
+        _check(0 < self.gamma <= 1, "agent.gamma", self.gamma, "in (0, 1]")
+        _check(self.decision_each >= 1, "agent.decision_each", self.decision_each, ">= 1")
+        for name in (
+            "actor_hidden",
+            "critic_hidden",
+            "fitted_iterations",
+            "actor_epochs",
+            "critic_epochs",
+        ):
+            value = getattr(self, name)
+            _check(int(value) == value and value >= 1, f"agent.{name}", value, "an integer >= 1")
+        _check(0 <= self.epsilon <= 1, "agent.epsilon", self.epsilon, "in [0, 1]")
+        _check(self.sigma > 0, "agent.sigma", self.sigma, "> 0")
+        for name in ("iteration_tolerance", "actor_tolerance", "critic_tolerance"):
+            _check(getattr(self, name) >= 0, f"agent.{name}", getattr(self, name), ">= 0")
+        _check(
+            self.error_function in ("squared", "tanh"),
+            "agent.error_function",
+            self.error_function,
+            "squared or tanh",
+        )
+        for name in ("alpha_actor", "alpha_critic"):
+            _check(getattr(self, name) > 0, f"agent.{name}", getattr(self, name), "> 0")
+        _check(0 < self.beta <= 1, "agent.beta", self.beta, "in (0, 1]")
+
+
+@dataclass
+class TrainConfig:
+    """One population run: seeds ``seed .. seed + population - 1``, ``episodes`` each."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    seed: int = 0
+    population: int = 1
+    episodes: int = 300
+    threads: int = 1  # torch threads: populations are parallel over agents, not inside ops
+    progress: bool = True
+
+    def validate(self) -> TrainConfig:
+        self.env.validate()
+        self.agent.validate()
+        _check(isinstance(self.seed, int) and self.seed >= 0, "seed", self.seed, "an integer >= 0")
+        _check(self.population >= 1, "population", self.population, "an integer >= 1")
+        _check(self.episodes >= 1, "episodes", self.episodes, "an integer >= 1")
+        _check(self.threads >= 1, "threads", self.threads, "an integer >= 1")
+        return self
+
+    @property
+    def seeds(self) -> list[int]:
+        return list(range(self.seed, self.seed + self.population))
+
+
+def _build(cls: type, values: dict[str, Any], prefix: str):
+    names = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - set(names))
+    if unknown:
+        raise ConfigError(
+            f"unknown setting {prefix}{unknown[0]}; known: {', '.join(sorted(names))}"
+        )
+    kwargs = {}
+    for key, value in values.items():
+        default = getattr(cls(), key)
+        if dataclasses.is_dataclass(default):
+            value = _build(type(default), dict(value), f"{prefix}{key}.")
+        elif isinstance(default, bool):
+            _check(isinstance(value, bool), prefix + key, value, "true or false")
+        elif isinstance(default, int):
+            _check(
+                isinstance(value, int) and not isinstance(value, bool),
+                prefix + key,
+                value,
+                "an integer",
+            )
+        elif isinstance(default, float):
+            _check(
+                isinstance(value, int | float) and not isinstance(value, bool),
+                prefix + key,
+                value,
+                "a number",
+            )
+            value = float(value)
+        elif isinstance(default, str):
+            _check(isinstance(value, str), prefix + key, value, "a string")
+        kwargs[key] = value
+    return cls(**kwargs)
+
+
+def from_dict(values: dict[str, Any]) -> TrainConfig:
+    """A validated ``TrainConfig`` from plain nested dicts (e.g. a resolved Hydra config)."""
+    return _build(TrainConfig, dict(values), "").validate()

@@ -1,0 +1,163 @@
+"""Full-batch iRprop- fits of one network kind for whichever agents are fitting, one epoch per call.
+
+Each agent fits its own padded dataset toward its own targets and stops on its own: when its MSE
+changes by less than ``tolerance`` twice in a row, falls below ``tolerance``, or reaches the epoch
+cap. Only the agents still fitting are computed, padded to the longest dataset among them, so a
+batch costs the sum of its agents' epochs rather than P times the slowest. Losses are per agent
+(sums over its own samples), never averaged across agents.
+
+The fitting agents' rows (data, parameters, Rprop state) are gathered into a compact working set
+that is reused epoch after epoch and written back only when the set of fitting agents changes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from nfac.nets import MLP
+from nfac.rprop import RpropState, irprop_minus
+
+SATURATION = 17.0  # FANN's value for the tanh error of a saturated difference
+NONE = np.zeros(0, dtype=np.int64)
+
+
+def error_signal(diff: torch.Tensor, kind: str, symmetric_output: bool) -> torch.Tensor:
+    """The error back-propagated for ``target - output``: plain, or FANN's ``tanh`` error.
+
+    FANN's tanh error replaces ``d`` by ``log((1 + d) / (1 - d))`` (saturating at +-17), after
+    halving ``d`` for symmetric (tanh) outputs whose range is 2.
+    """
+    if kind == "squared":
+        return diff
+    d = diff / 2 if symmetric_output else diff
+    inside = d.abs() < 0.9999999
+    safe = torch.where(inside, d, torch.zeros_like(d))
+    return torch.where(inside, torch.log((1 + safe) / (1 - safe)), SATURATION * d.sign())
+
+
+class _WorkingSet:
+    """Compact copies of the fitting agents' rows, valid while that set of agents is unchanged."""
+
+    def __init__(self, fit: Fitting, theta: torch.Tensor, idx: np.ndarray):
+        self.idx, self.rows = idx, torch.from_numpy(idx)
+        width = int(fit.length[idx].max())
+        self.x, self.y = fit.x[self.rows, :width], fit.y[self.rows, :width]
+        self.mask = fit.mask[self.rows, :width]
+        self.size = torch.from_numpy(fit.size[idx]).to(torch.float64)
+        self.params = theta[self.rows]
+        self.rprop = RpropState(fit.rprop.step[self.rows], fit.rprop.prev_grad[self.rows])
+        self.grad = torch.empty_like(self.params)
+        # views made once per working set: view creation costs as much as a small matmul
+        self.weights, self.grads = fit.net.unpack(self.params), fit.net.unpack(self.grad)
+
+    def write_back(self, fit: Fitting, theta: torch.Tensor) -> None:
+        theta[self.rows] = self.params
+        fit.rprop.step[self.rows], fit.rprop.prev_grad[self.rows] = (
+            self.rprop.step,
+            self.rprop.prev_grad,
+        )
+
+
+class Fitting:
+    """Fit jobs of one network kind for a population of ``n`` agents with datasets up to ``T``."""
+
+    def __init__(
+        self,
+        net: MLP,
+        n: int,
+        capacity: int,
+        tolerance: float,
+        max_epochs: int,
+        error: str = "squared",
+    ):
+        self.net, self.tolerance, self.max_epochs, self.error = net, tolerance, max_epochs, error
+        self.x = torch.zeros(n, capacity, net.inputs, dtype=torch.float64)
+        self.y = torch.zeros(n, capacity, net.outputs, dtype=torch.float64)
+        self.mask = torch.zeros(n, capacity, 1, dtype=torch.float64)
+        self.size = np.zeros(n, dtype=np.int64)  # samples that count (mask 1)
+        self.length = np.zeros(n, dtype=np.int64)  # dataset length (the mask may zero some)
+        self.rprop = RpropState.fresh(n, net.size)
+        self.active = np.zeros(n, dtype=bool)
+        self.epochs = np.zeros(n, dtype=np.int64)
+        self.mse = np.full(n, np.nan)
+        self.calm = np.zeros(n, dtype=np.int64)
+        self._empty = NONE  # started with nothing to fit: done with 0 epochs at the next epoch
+        self._work: _WorkingSet | None = None
+        self._theta: torch.Tensor | None = None
+
+    def flush(self) -> None:
+        """Write the working set back to the population's tensors (before anyone else reads)."""
+        if self._work is not None:
+            self._work.write_back(self, self._theta)
+            self._work = None
+
+    def start(
+        self,
+        idx: np.ndarray,
+        x: torch.Tensor,
+        y: torch.Tensor,
+        mask: torch.Tensor,
+        lengths: np.ndarray,
+    ) -> None:
+        """Begin fresh fits (fresh Rprop state) for agents ``idx`` on inputs ``x [k, N, in]``,
+        targets ``y [k, N, out]``, sample weights ``mask [k, N, 1]`` (0 or 1) whose first
+        ``lengths`` samples are the agents' datasets."""
+        if len(idx) == 0:
+            return
+        self.flush()
+        t, width = torch.from_numpy(idx), x.shape[1]
+        self.x[t], self.y[t], self.mask[t] = 0.0, 0.0, 0.0
+        self.x[t, :width], self.y[t, :width], self.mask[t, :width] = x, y, mask
+        self.length[idx] = lengths
+        self.size[idx] = mask.sum(dim=(1, 2)).to(torch.int64).numpy()
+        fresh = RpropState.fresh(len(idx), self.net.size)
+        self.rprop.step[t], self.rprop.prev_grad[t] = fresh.step, fresh.prev_grad
+        self.epochs[idx], self.calm[idx], self.mse[idx] = 0, 0, np.nan
+        self.active[idx] = self.size[idx] > 0
+        self._empty = np.union1d(self._empty, idx[self.size[idx] == 0])
+
+    def epoch(self, theta: torch.Tensor) -> tuple[np.ndarray, np.ndarray]:
+        """One epoch for every fitting agent, on rows of ``theta [n, D]``.
+
+        Returns the agents whose fit ended now and a boolean array, aligned with them, marking
+        those whose numbers diverged (NaN or infinity).
+        """
+        empty, self._empty = self._empty, NONE
+        if self._work is None:
+            idx = np.flatnonzero(self.active)
+            if len(idx) == 0:
+                return empty, np.zeros(len(empty), dtype=bool)
+            self._work, self._theta = _WorkingSet(self, theta, idx), theta
+        w = self._work
+        out, cache = self.net.forward(w.weights, w.x)
+        diff = (w.y - out).mul_(w.mask)
+        mse = (diff * diff).sum(dim=(1, 2)).div_(w.size).numpy()
+        signal = (
+            diff
+            if self.error == "squared"
+            else (error_signal(diff, self.error, self.net.squash_output) * w.mask)
+        )
+        self.net.backward(w.weights, cache, signal.neg_(), w.grads)
+        irprop_minus(w.params, w.grad, w.rprop)
+
+        idx = w.idx
+        settled = np.abs(mse - self.mse[idx]) < self.tolerance  # False at the first epoch (NaN)
+        self.mse[idx] = mse
+        self.epochs[idx] += 1
+        self.calm[idx] = np.where(settled, self.calm[idx] + 1, 0)
+        bad = ~np.isfinite(mse)
+        done = (
+            bad
+            | (self.calm[idx] >= 2)
+            | (mse < self.tolerance)
+            | (self.epochs[idx] >= self.max_epochs)
+        )
+        if not done.any():
+            return empty, np.zeros(len(empty), dtype=bool)
+        bad |= ~torch.isfinite(w.params).all(dim=1).numpy()  # the last step may have overflowed
+        self.flush()
+        self.active[idx[done]] = False
+        return np.concatenate([empty, idx[done]]), np.concatenate(
+            [np.zeros(len(empty), bool), bad[done]]
+        )

@@ -1,0 +1,167 @@
+"""The population run: P agents, one seed each, trained in lockstep-free rounds in one process.
+
+Every round, the agents that are acting take one decision step together (one batched forward, one
+batched physics step per repeated action), and the agents that are updating advance one epoch in
+whatever stage of their update they are in. An agent whose update ends starts its next episode in
+the next round without waiting for the others. Agent p's trajectory depends only on its seed:
+its three RNG streams (world, exploration, initialisation) come from ``SeedSequence(seed)``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+import pandas as pd
+import torch
+
+from envs import MAX_STEPS, BatchedWorlds
+from nfac.agents import AGENTS
+from nfac.config import TrainConfig
+from nfac.explore import explorer
+
+COLUMNS = [
+    "agent",
+    "env",
+    "seed",
+    "episode",
+    "steps",
+    "return",
+    "goal",
+    "best",
+    "critic_error",
+    "fitted_iterations",
+    "epochs",
+    "wall_time",
+    "diverged",
+]
+
+
+def seed_streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
+    """An agent's own world, exploration and initialisation RNGs."""
+    world, explore, init = np.random.SeedSequence(seed).spawn(3)
+    return np.random.default_rng(world), np.random.default_rng(explore), np.random.default_rng(init)
+
+
+class PopulationRun:
+    """Trains ``cfg.population`` agents (seeds ``cfg.seeds``) for ``cfg.episodes`` episodes each."""
+
+    def __init__(self, cfg: TrainConfig, seeds: list[int] | None = None):
+        self.cfg = cfg
+        self.seeds = np.array(cfg.seeds if seeds is None else seeds, dtype=np.int64)
+        n = len(self.seeds)
+        world_rngs, explore_rngs, init_rngs = zip(
+            *(seed_streams(int(s)) for s in self.seeds), strict=True
+        )
+        self.worlds = BatchedWorlds(cfg.env.name, n, cfg.env.integrator)
+        self.worlds.seed(list(world_rngs))
+        a = cfg.agent
+        self.agent = AGENTS[a.name](
+            a,
+            self.worlds.obs_dim,
+            math.ceil(MAX_STEPS / a.decision_each),
+            explorer(cfg.env.exploration, a.epsilon, a.sigma),
+            list(init_rngs),
+            list(explore_rngs),
+        )
+        self.obs = self.worlds.reset()
+        self.done = np.zeros(n, dtype=bool)
+        self.episodes = np.zeros(n, dtype=np.int64)  # completed episodes
+        self.returns = np.zeros(n)
+        self.measure = np.zeros(n, dtype=np.int64)
+        self.goal = np.zeros(n, dtype=bool)
+        lower = self.worlds.task.lower_is_better
+        self.best = np.full(n, MAX_STEPS if lower else -1, dtype=np.int64)
+        self._better = np.minimum if lower else np.maximum
+        self.elapsed = 0.0
+        self._rows: list[dict[str, np.ndarray]] = []
+
+    def _decide(self) -> None:
+        """One decision step of every acting agent (the action repeated ``decision_each`` times)."""
+        idx = np.flatnonzero(~self.done & ~self.agent.busy)
+        if len(idx) == 0:
+            return
+        s = self.obs[idx]
+        u, a = self.agent.act(idx, s)
+        reward, discount = np.zeros(len(idx)), np.ones(len(idx))
+        absorbing, over = np.zeros(len(idx), bool), np.zeros(len(idx), bool)
+        for _ in range(self.cfg.agent.decision_each):
+            live = np.flatnonzero(~over)
+            if len(live) == 0:
+                break
+            out = self.worlds.step(a[live], idx[live])
+            reward[live] += discount[live] * out.reward
+            discount[live] *= self.cfg.agent.gamma
+            self.returns[idx[live]] += out.reward
+            absorbing[live] = out.terminated
+            over[live] = out.terminated | out.truncated
+        s2 = self.worlds.observe(idx)
+        self.agent.observe(idx, s, u, a, reward, discount, s2, absorbing)
+        self.obs[idx] = s2
+        ended = idx[over]
+        if len(ended):
+            w = self.worlds
+            steps, goal = w.task.measure(w.steps[ended], absorbing[over], ~absorbing[over])
+            self.measure[ended], self.goal[ended] = steps, goal
+            self.best[ended] = self._better(self.best[ended], steps)
+            self.agent.end_episode(ended)
+
+    def _finish_updates(self) -> int:
+        """Record the episodes whose update just ended; start their agents' next episode."""
+        up = self.agent.work()
+        idx = up.idx
+        if len(idx) == 0:
+            return 0
+        self.episodes[idx] += 1
+        k = len(idx)
+        self._rows.append(
+            {
+                "seed": self.seeds[idx],
+                "episode": self.episodes[idx].copy(),
+                "steps": self.measure[idx].copy(),
+                "return": self.returns[idx].copy(),
+                "goal": self.goal[idx].copy(),
+                "best": self.best[idx].copy(),
+                "critic_error": up.critic_error,
+                "fitted_iterations": up.fitted_iterations,
+                "epochs": up.epochs,
+                "wall_time": np.full(k, self.elapsed + self._clock()),
+                "diverged": self.agent.diverged[idx].copy(),
+            }
+        )
+        self.done[idx] |= self.agent.diverged[idx] | (self.episodes[idx] >= self.cfg.episodes)
+        again = idx[~self.done[idx]]
+        if len(again):
+            self.obs[again] = self.worlds.reset(again)
+        self.returns[idx] = 0.0
+        return k
+
+    def _clock(self) -> float:
+        return time.perf_counter() - self._started
+
+    def run(self, progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
+        """Train to the end; ``progress(agent_episodes_done, agents_at_goal)`` after each round."""
+        torch.set_num_threads(self.cfg.threads)
+        self._started = time.perf_counter()
+        while not self.done.all():
+            self._decide()
+            finished = self._finish_updates()
+            if progress is not None and finished:
+                progress(finished, int(self._reached_goal().sum()))
+        self.elapsed += self._clock()
+        return self.frame()
+
+    def _reached_goal(self) -> np.ndarray:
+        return self.best < MAX_STEPS if self.worlds.task.lower_is_better else self.best >= MAX_STEPS
+
+    def frame(self) -> pd.DataFrame:
+        """The tidy results so far: one row per (agent, episode), sorted by seed and episode."""
+        if not self._rows:
+            return pd.DataFrame(columns=COLUMNS)
+        data = {k: np.concatenate([r[k] for r in self._rows]) for k in self._rows[0]}
+        df = pd.DataFrame(data)
+        df.insert(0, "env", self.cfg.env.name)
+        df.insert(0, "agent", self.cfg.agent.name)
+        return df[COLUMNS].sort_values(["seed", "episode"], ignore_index=True)

@@ -1,0 +1,82 @@
+"""A one-hidden-layer perceptron batched over a population: parameters are rows of ``[P, D]``.
+
+Each agent's parameters are one flat row; ``W1, b1, W2, b2`` are views into it, so gathering a
+subset of agents (the ones still fitting) or an optimiser's state is a single index operation.
+Gradients are written by hand: the net is tiny and hand-written backprop avoids autograd's
+per-op overhead, which dominates at these sizes.
+
+Hidden units are ``tanh(x / 2)`` (FANN's symmetric sigmoid, steepness 0.5), computed as
+``2 sigmoid(x) - 1``, which is several times faster than ``tanh`` on these CPUs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+DTYPE = torch.float64
+
+
+@dataclass(frozen=True)
+class MLP:
+    """Shape of a network: inputs -> hidden ``tanh(x/2)`` -> outputs (``tanh`` or linear)."""
+
+    inputs: int
+    hidden: int
+    outputs: int
+    squash_output: bool  # True: tanh output in [-1, 1] (the actor); False: linear (the critic)
+
+    @property
+    def size(self) -> int:
+        return (self.inputs + 1) * self.hidden + (self.hidden + 1) * self.outputs
+
+    def unpack(self, theta: torch.Tensor):
+        """Views ``W1 [n,in,H], b1 [n,1,H], W2 [n,H,out], b2 [n,1,out]`` of ``theta [n, D]``."""
+        n, i, h, o = theta.shape[0], self.inputs, self.hidden, self.outputs
+        a, b, c = i * h, i * h + h, i * h + h + h * o
+        return (
+            theta[:, :a].view(n, i, h),
+            theta[:, a:b].view(n, 1, h),
+            theta[:, b:c].view(n, h, o),
+            theta[:, c:].view(n, 1, o),
+        )
+
+    def init(self, rng: np.random.Generator, scale: float) -> torch.Tensor:
+        """One agent's parameters, uniform in [-scale, scale], from that agent's own RNG."""
+        return torch.from_numpy(rng.uniform(-scale, scale, self.size))
+
+    def forward(self, w: tuple, x: torch.Tensor) -> tuple[torch.Tensor, tuple]:
+        """Outputs ``[n, N, out]`` for inputs ``x [n, N, in]`` and weights ``w = unpack(theta)``;
+        the cache feeds ``backward``."""
+        w1, b1, w2, b2 = w
+        hidden = torch.baddbmm(b1, x, w1).sigmoid_().mul_(2).sub_(1)
+        y = torch.baddbmm(b2, hidden, w2)
+        if self.squash_output:
+            y = y.tanh_()
+        return y, (x, hidden, y)
+
+    def backward(self, w: tuple, cache: tuple, grad_y: torch.Tensor, grad: tuple) -> None:
+        """Write into ``grad = unpack(buffer)`` the gradient of a loss whose derivative w.r.t. the
+        outputs is ``grad_y``."""
+        x, hidden, y = cache
+        g_w1, g_b1, g_w2, g_b2 = grad
+        g_z2 = grad_y * (1 - y * y) if self.squash_output else grad_y
+        torch.bmm(hidden.transpose(1, 2), g_z2, out=g_w2)
+        torch.sum(g_z2, dim=1, keepdim=True, out=g_b2)
+        g_z1 = torch.bmm(g_z2, w[2].transpose(1, 2)).mul_(hidden.mul(hidden).sub_(1).mul_(-0.5))
+        torch.bmm(x.transpose(1, 2), g_z1, out=g_w1)
+        torch.sum(g_z1, dim=1, keepdim=True, out=g_b1)
+
+    def output(self, theta: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
+        """Outputs for parameters ``theta [n, D]`` (a one-off evaluation)."""
+        return self.forward(self.unpack(theta), x)[0]
+
+    def gradient(self, theta: torch.Tensor, x: torch.Tensor, loss_grad) -> torch.Tensor:
+        """Gradient ``[n, D]`` of a loss given as ``loss_grad(outputs) -> d loss / d outputs``."""
+        w = self.unpack(theta)
+        y, cache = self.forward(w, x)
+        grad = torch.empty_like(theta)
+        self.backward(w, cache, loss_grad(y), self.unpack(grad))
+        return grad

@@ -1,0 +1,118 @@
+"""The results store: tidy Parquet written atomically, and a manifest of provenance beside it."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import subprocess
+import tempfile
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from envs import mjcf_hashes
+
+PACKAGES = (
+    "numpy",
+    "torch",
+    "mujoco",
+    "gymnasium",
+    "hydra-core",
+    "optuna",
+    "pandas",
+    "pyarrow",
+    "scipy",
+    "joblib",
+    "nfac-platform",
+)
+
+
+def _atomic_write(path: Path, write) -> None:
+    """Write through a temporary file in the same directory, then rename: never a half file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_parquet(df: pd.DataFrame, path: str | Path) -> None:
+    _atomic_write(Path(path), lambda tmp: df.to_parquet(tmp, index=False))
+
+
+def write_json(obj: Any, path: str | Path) -> None:
+    def write(tmp):
+        Path(tmp).write_text(json.dumps(obj, indent=2, sort_keys=True, default=str) + "\n")
+
+    _atomic_write(Path(path), write)
+
+
+def config_hash(config: dict) -> str:
+    """SHA-256 of the canonical JSON of a resolved config."""
+    return hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _cpu() -> dict[str, Any]:
+    """CPU model and instruction-set flags: MuJoCo's results can differ across them."""
+    info: dict[str, Any] = {"machine": platform.machine(), "processor": platform.processor()}
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            key = key.strip()
+            if key == "model name" and "model" not in info:
+                info["model"] = value.strip()
+            elif key in ("flags", "Features") and "flags" not in info:
+                info["flags"] = value.split()
+    except OSError:
+        pass
+    info["cores"] = os.cpu_count()
+    return info
+
+
+def _git() -> dict[str, Any]:
+    root = Path(__file__).resolve().parent.parent
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", *args], cwd=root, capture_output=True, text=True, timeout=10
+        ).stdout.strip()
+
+    try:
+        return {
+            "commit": git("rev-parse", "HEAD") or None,
+            "dirty": bool(git("status", "--porcelain")),
+        }
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None}
+
+
+def provenance() -> dict[str, Any]:
+    """Everything needed to say where a result came from."""
+    versions = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    git = _git()
+    return {
+        "versions": versions,
+        "git_commit": git["commit"],
+        "git_dirty": git["dirty"],
+        "cpu": _cpu(),
+        "platform": platform.platform(),
+        "hostname": platform.node(),
+        "mjcf_hashes": mjcf_hashes(),
+    }
+
+
+def manifest(config: dict, seeds: list[int]) -> dict[str, Any]:
+    return {"config": config, "config_hash": config_hash(config), "seeds": seeds, **provenance()}
