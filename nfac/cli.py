@@ -66,6 +66,28 @@ def _train(cfg: DictConfig) -> None:
     run_population(train_cfg, Path(HydraConfig.get().runtime.output_dir), plain)
 
 
+def preflight(prog: str, config_name: str) -> None:
+    """Compose the config once before Hydra runs, so that an unknown world or agent or a bad
+    override is a one-line error instead of Hydra's multi-line report. (Sweeps and Hydra's own
+    flags are left to Hydra.)"""
+    args = sys.argv[1:]
+    if any(a.startswith("-") for a in args) or any("," in a for a in args):
+        return
+    from hydra import compose, initialize_config_module
+
+    try:
+        with initialize_config_module("conf", version_base="1.3"):
+            compose(config_name, overrides=args)
+    except Exception as e:  # Hydra's errors: unknown option, bad override syntax, ...
+        text = str(e).split("Config search path")[0]
+        lines = [ln.strip() for ln in text.splitlines() if ln.strip()] or [type(e).__name__]
+        head, *rest = lines
+        if rest and rest[0].startswith("Available options"):
+            fail(prog, f"{head}: choose one of {', '.join(rest[1:])}")
+        fail(prog, " ".join(lines))
+
+
 def train() -> None:
     """``nfac-train env=acrobot agent=nfac seed=0 population=16 episodes=300``"""
+    preflight("nfac-train", "train")
     _train()

@@ -100,6 +100,7 @@ class PopulationRun:
         s2 = self.worlds.observe(idx)
         self.agent.observe(idx, s, u, a, reward, discount, s2, absorbing)
         self.obs[idx] = s2
+        over |= self.agent.diverged[idx]  # a diverged agent is frozen: its episode ends here
         ended = idx[over]
         if len(ended):
             w = self.worlds
