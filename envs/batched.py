@@ -69,6 +69,18 @@ class BatchedWorlds:
         self.obs_dim = 4
         self.action_dim = self.model.nu
 
+    def __getstate__(self) -> dict:
+        """Picklable (for checkpoints): the C rollout engine is rebuilt on load."""
+        state = self.__dict__.copy()
+        del state["_rollout"], state["_scratch"], state["_models"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._scratch = [mujoco.MjData(self.model)]
+        self._rollout = rollout.Rollout(nthread=0)
+        self._models = [self.model] * self.n
+
     def seed(self, seeds: Sequence[Seed]) -> None:
         """Give world i its own RNG stream (int, SeedSequence or Generator)."""
         if len(seeds) != self.n:

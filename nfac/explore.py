@@ -8,6 +8,8 @@ agents share the population.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 
@@ -75,7 +77,7 @@ def truncated_gaussian(
 def explorer(kind: str, epsilon: float, sigma: float):
     """The exploration rule of a world: ``(u, idx, streams) -> executed actions``."""
     if kind == "epsilon_greedy":
-        return lambda u, idx, streams: epsilon_greedy(u, idx, streams, epsilon)
+        return partial(epsilon_greedy, epsilon=epsilon)
     if kind == "gaussian":
-        return lambda u, idx, streams: truncated_gaussian(u, idx, streams, sigma)
+        return partial(truncated_gaussian, sigma=sigma)
     raise ValueError(f"unknown exploration {kind!r}; choose epsilon_greedy or gaussian")

@@ -86,6 +86,12 @@ class Fitting:
         self._work: _WorkingSet | None = None
         self._theta: torch.Tensor | None = None
 
+    def __getstate__(self) -> dict:
+        self.flush()  # the population's tensors then hold everything
+        state = self.__dict__.copy()
+        state["_theta"] = None
+        return state
+
     def flush(self) -> None:
         """Write the working set back to the population's tensors (before anyone else reads)."""
         if self._work is not None:

@@ -78,9 +78,10 @@ class PopulationRun:
         self.elapsed = 0.0
         self._rows: list[dict[str, np.ndarray]] = []
 
-    def _decide(self) -> None:
-        """One decision step of every acting agent (the action repeated ``decision_each`` times)."""
-        idx = np.flatnonzero(~self.done & ~self.agent.busy)
+    def _decide(self, target: int) -> None:
+        """One decision step of every acting agent (the action repeated ``decision_each`` times);
+        agents that have finished ``target`` episodes wait."""
+        idx = np.flatnonzero(~self.done & ~self.agent.busy & (self.episodes < target))
         if len(idx) == 0:
             return
         s = self.obs[idx]
@@ -142,12 +143,28 @@ class PopulationRun:
     def _clock(self) -> float:
         return time.perf_counter() - self._started
 
-    def run(self, progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
-        """Train to the end; ``progress(agent_episodes_done, agents_at_goal)`` after each round."""
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state.pop("_started", None)
+        return state
+
+    @property
+    def finished(self) -> bool:
+        return bool((self.done | (self.episodes >= self.cfg.episodes)).all())
+
+    def run(self, progress: Callable[[int, int], None] | None = None,
+            until: int | None = None) -> pd.DataFrame:
+        """Train until every agent has finished ``until`` episodes (all of them by default).
+
+        ``progress(agent_episodes_done, agents_at_goal)`` is called after each round. A run can
+        be stopped at any ``until``, pickled (a checkpoint), and continued: each agent's results
+        do not depend on where the run was cut, because no agent depends on another.
+        """
         torch.set_num_threads(self.cfg.threads)
+        target = self.cfg.episodes if until is None else min(until, self.cfg.episodes)
         self._started = time.perf_counter()
-        while not self.done.all():
-            self._decide()
+        while not (self.done | (self.episodes >= target)).all():
+            self._decide(target)
             finished = self._finish_updates()
             if progress is not None and finished:
                 progress(finished, int(self._reached_goal().sum()))

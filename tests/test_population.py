@@ -103,3 +103,20 @@ def test_results_have_the_schema_and_best_so_far():
     acro = PopulationRun(config("acrobot", "random", 5, 2, 3)).run()
     for _, run in acro.groupby("seed"):
         np.testing.assert_array_equal(run.best.values, np.minimum.accumulate(run.steps.values))
+
+
+@pytest.mark.parametrize("agent", ["nfac", "cacla"])
+def test_a_run_cut_pickled_and_resumed_equals_an_uninterrupted_one(agent):
+    import pickle
+
+    kw = QUICK if agent == "nfac" else {}
+    whole = PopulationRun(config("cartpole", agent, 7, 4, 6, **kw)).run()
+    run = PopulationRun(config("cartpole", agent, 7, 4, 6, **kw))
+    run.run(until=2)
+    assert not run.finished
+    run = pickle.loads(pickle.dumps(run))  # a checkpoint on disk
+    run.run(until=4)
+    run = pickle.loads(pickle.dumps(run))
+    resumed = run.run()
+    assert run.finished
+    same_runs(resumed, whole)
