@@ -6,8 +6,10 @@ cap. Only the agents still fitting are computed, padded to the longest dataset a
 batch costs the sum of its agents' epochs rather than P times the slowest. Losses are per agent
 (sums over its own samples), never averaged across agents.
 
-The fitting agents' rows (data, parameters, Rprop state) are gathered into a compact working set
-that is reused epoch after epoch and written back only when the set of fitting agents changes.
+The fitting agents' rows (data, parameters, Rprop state) are gathered into compact working sets
+that are reused epoch after epoch and written back only when their membership changes. Agents are
+grouped by dataset length (powers of two), so a short episode is never padded to a long one's
+length: an agent costs at most twice its own data.
 """
 
 from __future__ import annotations
@@ -20,6 +22,12 @@ from nfac.rprop import RpropState, irprop_minus
 
 SATURATION = 17.0  # FANN's value for the tanh error of a saturated difference
 NONE = np.zeros(0, dtype=np.int64)
+MIN_WIDTH = 16
+
+
+def width_class(length: np.ndarray) -> np.ndarray:
+    """Padded width of a dataset: the next power of two (at least MIN_WIDTH)."""
+    return np.maximum(MIN_WIDTH, 2 ** np.ceil(np.log2(np.maximum(length, 1)))).astype(np.int64)
 
 
 def error_signal(diff: torch.Tensor, kind: str, symmetric_output: bool) -> torch.Tensor:
@@ -83,7 +91,7 @@ class Fitting:
         self.mse = np.full(n, np.nan)
         self.calm = np.zeros(n, dtype=np.int64)
         self._empty = NONE  # started with nothing to fit: done with 0 epochs at the next epoch
-        self._work: _WorkingSet | None = None
+        self._work: dict[int, _WorkingSet] = {}  # by width class
         self._theta: torch.Tensor | None = None
 
     def __getstate__(self) -> dict:
@@ -92,11 +100,12 @@ class Fitting:
         state["_theta"] = None
         return state
 
-    def flush(self) -> None:
-        """Write the working set back to the population's tensors (before anyone else reads)."""
-        if self._work is not None:
-            self._work.write_back(self, self._theta)
-            self._work = None
+    def flush(self, classes=None) -> None:
+        """Write working sets back to the population's tensors (before anyone else reads)."""
+        for c in list(self._work) if classes is None else classes:
+            work = self._work.pop(int(c), None)
+            if work is not None:
+                work.write_back(self, self._theta)
 
     def start(
         self,
@@ -111,7 +120,7 @@ class Fitting:
         ``lengths`` samples are the agents' datasets."""
         if len(idx) == 0:
             return
-        self.flush()
+        self.flush(np.unique(width_class(lengths)))  # their classes gain members
         t, width = torch.from_numpy(idx), x.shape[1]
         self.x[t], self.y[t], self.mask[t] = 0.0, 0.0, 0.0
         self.x[t, :width], self.y[t, :width], self.mask[t, :width] = x, y, mask
@@ -129,13 +138,26 @@ class Fitting:
         Returns the agents whose fit ended now and a boolean array, aligned with them, marking
         those whose numbers diverged (NaN or infinity).
         """
-        empty, self._empty = self._empty, NONE
-        if self._work is None:
-            idx = np.flatnonzero(self.active)
-            if len(idx) == 0:
-                return empty, np.zeros(len(empty), dtype=bool)
-            self._work, self._theta = _WorkingSet(self, theta, idx), theta
-        w = self._work
+        ended, bad = [self._empty], [np.zeros(len(self._empty), dtype=bool)]
+        self._empty = NONE
+        active = np.flatnonzero(self.active)
+        if len(active):
+            self._theta = theta
+            classes = width_class(self.length[active])
+            for c in np.unique(classes):
+                work = self._work.get(int(c))
+                if work is None:
+                    work = self._work[int(c)] = _WorkingSet(self, theta, active[classes == c])
+                done, diverged = self._epoch(work)
+                if done.any():
+                    self.flush([c])
+                    self.active[work.idx[done]] = False
+                    ended.append(work.idx[done])
+                    bad.append(diverged[done])
+        return np.concatenate(ended), np.concatenate(bad)
+
+    def _epoch(self, w: _WorkingSet) -> tuple[np.ndarray, np.ndarray]:
+        """One Rprop epoch of a working set; returns (fit ended, diverged) aligned with it."""
         out, cache = self.net.forward(w.weights, w.x)
         diff = (w.y - out).mul_(w.mask)
         mse = (diff * diff).sum(dim=(1, 2)).div_(w.size).numpy()
@@ -159,11 +181,6 @@ class Fitting:
             | (mse < self.tolerance)
             | (self.epochs[idx] >= self.max_epochs)
         )
-        if not done.any():
-            return empty, np.zeros(len(empty), dtype=bool)
-        bad |= ~torch.isfinite(w.params).all(dim=1).numpy()  # the last step may have overflowed
-        self.flush()
-        self.active[idx[done]] = False
-        return np.concatenate([empty, idx[done]]), np.concatenate(
-            [np.zeros(len(empty), bool), bad[done]]
-        )
+        if done.any():  # the last step may have overflowed the parameters
+            bad |= ~torch.isfinite(w.params).all(dim=1).numpy()
+        return done, bad

@@ -152,8 +152,9 @@ class PopulationRun:
     def finished(self) -> bool:
         return bool((self.done | (self.episodes >= self.cfg.episodes)).all())
 
-    def run(self, progress: Callable[[int, int], None] | None = None,
-            until: int | None = None) -> pd.DataFrame:
+    def run(
+        self, progress: Callable[[int, int], None] | None = None, until: int | None = None
+    ) -> pd.DataFrame:
         """Train until every agent has finished ``until`` episodes (all of them by default).
 
         ``progress(agent_episodes_done, agents_at_goal)`` is called after each round. A run can

@@ -53,11 +53,17 @@ class CACLA:
         x, x2 = torch.from_numpy(s)[:, None, :], torch.from_numpy(s2)[:, None, :]
         col = lambda v: torch.from_numpy(np.asarray(v, dtype=np.float64))[:, None, None]  # noqa: E731
 
+        # one pass over (s, s'): V(s) and V(s') before the update, and the gradient at s
         critic = self.theta_critic[t]
-        v = self.critic.output(critic, x)
-        target = col(r) + col(discount) * self.critic.output(critic, x2) * (1 - col(absorbing))
-        delta = target - v
-        critic -= self.cfg.alpha_critic * self.critic.gradient(critic, x, lambda _: -delta)
+        w = self.critic.unpack(critic)
+        values, cache = self.critic.forward(w, torch.cat([x, x2], dim=1))
+        v, v2 = values[:, :1], values[:, 1:]
+        delta = col(r) + col(discount) * v2 * (1 - col(absorbing)) - v
+        grad = torch.empty_like(critic)
+        self.critic.backward(
+            w, cache, torch.cat([-delta, torch.zeros_like(delta)], dim=1), self.critic.unpack(grad)
+        )
+        critic -= self.cfg.alpha_critic * grad
         self.theta_critic[t] = critic
 
         delta_np = delta[:, 0, 0].numpy()

@@ -1,0 +1,93 @@
+"""Learning evidence: NFAC, CACLA and random on both worlds, default meta-parameters.
+
+Run: python benchmarks/learning.py [--seeds 16] [--episodes 300] [--out runs/learning]
+Each (agent, world) is one population run, composed from the same Hydra configs as nfac-train
+(per-world and tuned configs included), checkpointed every 25 episodes and resumed if killed.
+Prints the quartiles of best-so-far over seeds at episodes 50, 100, 200 and 300.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from hydra import compose, initialize_config_module
+from omegaconf import OmegaConf
+from tqdm import tqdm
+
+from nfac.config import from_dict
+from nfac.loop import PopulationRun
+from nfac.results import manifest, write_json, write_parquet
+
+CHECKPOINTS = (50, 100, 200, 300)
+
+
+def train(agent: str, world: str, seeds: int, episodes: int, out: Path) -> pd.DataFrame:
+    results = out / f"{agent}-{world}" / "results.parquet"
+    if results.exists():
+        return pd.read_parquet(results)
+    with initialize_config_module("conf", version_base="1.3"):
+        cfg = compose(
+            "train",
+            overrides=[
+                f"env={world}",
+                f"agent={agent}",
+                "seed=0",
+                f"population={seeds}",
+                f"episodes={episodes}",
+            ],
+        )
+    plain = OmegaConf.to_container(cfg, resolve=True)
+    checkpoint = results.parent / "checkpoint.pkl"
+    if checkpoint.exists():
+        run = pickle.loads(checkpoint.read_bytes())
+    else:
+        run = PopulationRun(from_dict(plain))
+    done = int(run.episodes.sum())
+    with tqdm(total=seeds * episodes, initial=done, desc=f"{agent} on {world}", unit="ep") as bar:
+        for until in range(25, episodes + 25, 25):
+            run.run(lambda k, _: bar.update(k), until=until)
+            checkpoint.parent.mkdir(parents=True, exist_ok=True)
+            tmp = checkpoint.with_suffix(".tmp")
+            tmp.write_bytes(pickle.dumps(run))
+            tmp.replace(checkpoint)
+    df = run.frame()
+    write_parquet(df, results)
+    write_json(manifest(plain, run.seeds.tolist()), results.parent / "manifest.json")
+    checkpoint.unlink()
+    return df
+
+
+def quartiles(df: pd.DataFrame, episodes: tuple[int, ...]) -> str:
+    cells = []
+    for e in episodes:
+        best = df[df.episode == e].best
+        q = np.percentile(best, [25, 50, 75]) if len(best) else [np.nan] * 3
+        cells.append(f"{q[0]:>4.0f} {q[1]:>4.0f} {q[2]:>4.0f}")
+    return " | ".join(cells)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=16)
+    parser.add_argument("--episodes", type=int, default=300)
+    parser.add_argument("--out", type=Path, default=Path("runs/learning"))
+    parser.add_argument("--agents", nargs="+", default=["random", "cacla", "nfac"])
+    parser.add_argument("--worlds", nargs="+", default=["acrobot", "cartpole"])
+    args = parser.parse_args()
+    marks = tuple(e for e in CHECKPOINTS if e <= args.episodes)
+    table = []
+    for world in args.worlds:
+        for agent in args.agents:
+            df = train(agent, world, args.seeds, args.episodes, args.out)
+            table.append(f"{world:<9} {agent:<7} | {quartiles(df, marks)}")
+    print(f"\nbest-so-far quartiles (25% median 75%) over {args.seeds} seeds at episodes {marks}")
+    print("Acrobot: steps to reach the goal (lower is better); Cartpole: steps held (higher)")
+    print("\n".join(table))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,154 @@
+"""The worker side of a campaign: one job trains one chunk (a population of seeds) to the end.
+
+A job is self-contained so that any joblib backend can run it (loky processes that are reused,
+Dask workers on other machines): it builds its ``PopulationRun`` from the chunk's own config and
+seeds (every RNG stream comes from the seeds, none from global state), checkpoints the pickled run
+every ``checkpoint_every`` episodes, writes the chunk's Parquet, and only then drops the
+checkpoint. Files go straight to the campaign directory, which the workers must share.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from nfac.config import from_dict
+from nfac.loop import PopulationRun
+from nfac.results import _atomic_write, write_json, write_parquet
+
+PROGRESS_EVERY = 2.0  # seconds between progress notes: cheap, and enough for a live bar
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """A population of seeds of one (agent, world) run; ``name`` is its files' stem."""
+
+    name: str
+    config: dict  # the run's TrainConfig as a plain dict
+    seeds: tuple[int, ...]
+
+    @property
+    def agent_episodes(self) -> int:
+        return len(self.seeds) * self.config["episodes"]
+
+    @property
+    def seed_text(self) -> str:
+        lo, hi = self.seeds[0], self.seeds[-1]
+        return f"seed {lo}" if lo == hi else f"seeds {lo}-{hi}"
+
+
+@dataclass
+class ChunkResult:
+    """What a job reports back: enough for the log line, or the error if it failed."""
+
+    name: str
+    seeds: tuple[int, ...]
+    error: str | None = None
+    details: str = ""  # the traceback of a failure, for the log file
+    resumed_at: int = 0  # episodes every agent had finished at the checkpoint resumed from
+    agent_episodes: int = 0  # trained in this session
+    seconds: float = 0.0  # wall time of this session
+    at_goal: int = 0  # runs whose best-so-far reached the goal
+    diverged: int = 0
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+def paths(root: Path, name: str) -> tuple[Path, Path, Path]:
+    """A chunk's results, checkpoint and progress files."""
+    return (
+        root / "chunks" / f"{name}.parquet",
+        root / "checkpoints" / f"{name}.pkl",
+        root / "checkpoints" / f"{name}.progress.json",
+    )
+
+
+def limit_threads() -> None:
+    """One thread per worker: populations are parallel over agents, workers over chunks.
+
+    The environment variables reach libraries that start later; torch is capped directly (and
+    again by ``PopulationRun.run`` from ``cfg.threads``)."""
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ[var] = "1"
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def run_chunk(chunk: Chunk, root: str, checkpoint_every: int) -> ChunkResult:
+    """Train a chunk to the end (from its checkpoint if there is one) and write its Parquet.
+
+    Never raises: a failure comes back as a result with the error, so the other chunks go on."""
+    started = time.perf_counter()
+    result = ChunkResult(chunk.name, chunk.seeds)
+    try:
+        limit_threads()
+        out, ckpt, note = paths(Path(root), chunk.name)
+        run = _restore(chunk, ckpt, result)
+        done = int(run.episodes.sum())
+        result.resumed_at = int(run.episodes.min())
+        progress = _Progress(note, done)
+        while not run.finished:
+            # every agent stops at the next multiple of checkpoint_every, then the run is saved
+            low = int(run.episodes[~run.done].min())
+            run.run(progress, until=(low // checkpoint_every + 1) * checkpoint_every)
+            if not run.finished:
+                _atomic_write(ckpt, lambda tmp: _dump(run, tmp))
+        df = run.frame()
+        write_parquet(df, out)
+        ckpt.unlink(missing_ok=True)
+        note.unlink(missing_ok=True)
+        result.agent_episodes = int(run.episodes.sum()) - done
+        result.at_goal = int(df.groupby("seed").goal.any().sum())
+        result.diverged = int(df.groupby("seed").diverged.any().sum())
+    except Exception as e:  # reported with the chunk's seeds; the campaign goes on
+        result.error = " ".join(f"{type(e).__name__}: {e}".split())
+        result.details = traceback.format_exc()
+    result.seconds = time.perf_counter() - started
+    return result
+
+
+def _restore(chunk: Chunk, ckpt: Path, result: ChunkResult) -> PopulationRun:
+    """The chunk's run from its checkpoint, or a new one."""
+    if ckpt.is_file():
+        try:
+            with open(ckpt, "rb") as f:
+                run = pickle.load(f)
+            if isinstance(run, PopulationRun) and np.array_equal(run.seeds, chunk.seeds):
+                return run
+            result.notes.append("checkpoint does not match the chunk; started again")
+        except Exception as e:  # e.g. written by an incompatible version of the engine
+            result.notes.append(f"unreadable checkpoint ({type(e).__name__}); started again")
+    return PopulationRun(from_dict(chunk.config), seeds=list(chunk.seeds))
+
+
+def _dump(run: PopulationRun, path: str) -> None:
+    with open(path, "wb") as f:
+        pickle.dump(run, f, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+class _Progress:
+    """Notes the chunk's agent-episodes in a small file now and then, for the parent's bar
+    (works with any backend whose workers share the campaign directory)."""
+
+    def __init__(self, path: Path, done: int):
+        self.path, self.done, self.last = path, done, 0.0
+        self._write()
+
+    def __call__(self, finished: int, at_goal: int) -> None:
+        self.done += finished
+        if time.monotonic() - self.last >= PROGRESS_EVERY:
+            self._write()
+
+    def _write(self) -> None:
+        self.last = time.monotonic()
+        write_json({"agent_episodes": self.done}, self.path)
