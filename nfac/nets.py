@@ -5,8 +5,9 @@ subset of agents (the ones still fitting) or an optimiser's state is a single in
 Gradients are written by hand: the net is tiny and hand-written backprop avoids autograd's
 per-op overhead, which dominates at these sizes.
 
-Hidden units are ``tanh(x / 2)`` (FANN's symmetric sigmoid, steepness 0.5), computed as
-``2 sigmoid(x) - 1``, which is several times faster than ``tanh`` on these CPUs.
+Hidden units are ``tanh(x / 2)`` (FANN's symmetric sigmoid, steepness 0.5), computed through
+``2 sigmoid(x) - 1``: torch's sigmoid is faster than its tanh on these CPUs, and the affine part
+folds into the output layer's weights.
 """
 
 from __future__ import annotations
@@ -49,23 +50,31 @@ class MLP:
 
     def forward(self, w: tuple, x: torch.Tensor) -> tuple[torch.Tensor, tuple]:
         """Outputs ``[n, N, out]`` for inputs ``x [n, N, in]`` and weights ``w = unpack(theta)``;
-        the cache feeds ``backward``."""
+        the cache feeds ``backward``.
+
+        With s = sigmoid(z), the hidden layer is h = tanh(z/2) = 2s - 1, so the output layer
+        h W2 + b2 equals s (2 W2) + (b2 - sum W2): the per-sample work is one sigmoid and no more
+        passes over the hidden activations (the algebra is on the small weight tensors).
+        """
         w1, b1, w2, b2 = w
-        hidden = torch.baddbmm(b1, x, w1).sigmoid_().mul_(2).sub_(1)
-        y = torch.baddbmm(b2, hidden, w2)
+        s = torch.baddbmm(b1, x, w1).sigmoid_()
+        w2x2 = w2 * 2
+        y = torch.baddbmm(b2 - w2.sum(dim=1, keepdim=True), s, w2x2)
         if self.squash_output:
             y = y.tanh_()
-        return y, (x, hidden, y)
+        return y, (x, s, y, w2x2)
 
     def backward(self, w: tuple, cache: tuple, grad_y: torch.Tensor, grad: tuple) -> None:
         """Write into ``grad = unpack(buffer)`` the gradient of a loss whose derivative w.r.t. the
         outputs is ``grad_y``."""
-        x, hidden, y = cache
+        x, s, y, w2x2 = cache
         g_w1, g_b1, g_w2, g_b2 = grad
         g_z2 = grad_y * (1 - y * y) if self.squash_output else grad_y
-        torch.bmm(hidden.transpose(1, 2), g_z2, out=g_w2)
         torch.sum(g_z2, dim=1, keepdim=True, out=g_b2)
-        g_z1 = torch.bmm(g_z2, w[2].transpose(1, 2)).mul_(hidden.mul(hidden).sub_(1).mul_(-0.5))
+        # dL/dW2 = h^T g = 2 s^T g - sum(g)
+        torch.baddbmm(g_b2, s.transpose(1, 2), g_z2, beta=-1, alpha=2, out=g_w2)
+        # dL/dz = dL/ds * s (1 - s), with dL/ds = g (2 W2)^T
+        g_z1 = torch.bmm(g_z2, w2x2.transpose(1, 2)).mul_(torch.addcmul(s, s, s, value=-1))
         torch.bmm(x.transpose(1, 2), g_z1, out=g_w1)
         torch.sum(g_z1, dim=1, keepdim=True, out=g_b1)
 

@@ -1,0 +1,484 @@
+"""Campaigns: agents x worlds x seeds, trained in population chunks on joblib workers.
+
+A campaign definition (``sweeps/campaign/*.yaml``) names agents, worlds with their episodes, and
+seeds. Each (agent, world) run is composed from the same Hydra config groups as ``nfac-train``
+(so tuned configs in ``conf/tuned/`` win over the defaults), then split into chunks of seeds. A
+chunk is one ``PopulationRun`` in one worker (see ``nfac.workers``); joblib runs the chunks on
+loky processes, on a Dask cluster, or on Ray.
+
+The campaign directory holds ``manifest.json`` (the resolved config, its hash and provenance),
+``chunks/<chunk>.parquet`` and, while chunks run, ``checkpoints/``. A rerun skips finished chunks
+and continues the others from their checkpoints; each agent's results depend only on its seed,
+so the results equal an uninterrupted campaign's. A changed config is refused unless
+``fresh=true``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import fcntl
+import json
+import logging
+import os
+import shutil
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import hydra
+import joblib
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+from tqdm.contrib.logging import logging_redirect_tqdm
+
+from nfac.cli import fail, preflight
+from nfac.config import AGENTS, WORLDS, ConfigError, TrainConfig, from_dict
+from nfac.results import config_hash, manifest, provenance, write_json
+from nfac.workers import Chunk, ChunkResult, paths, run_chunk
+
+log = logging.getLogger("nfac.campaign")
+
+BACKENDS = ("loky", "dask", "ray", "sequential")
+# Rough relative cost of an agent-episode, to start the expensive chunks first (so the cheap
+# ones fill the gaps at the end); NFAC's Rprop fits dominate.
+COST = {"nfac": 100.0, "cacla": 5.0, "random": 1.0}
+
+
+class CampaignError(ValueError):
+    """An unusable campaign definition or directory; the message is one line."""
+
+
+# --- the plan ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """Named runs (``"<agent>-<world>"`` -> resolved ``TrainConfig`` as a plain dict) cut into
+    chunks of ``chunk_size`` seeds. ``config()`` is what the directory's hash covers: everything
+    that decides the results and their files, nothing about how they are computed."""
+
+    name: str
+    runs: dict[str, dict]
+    chunk_size: int = 25
+
+    @classmethod
+    def of(cls, name: str, configs: list[TrainConfig], chunk_size: int = 25) -> Campaign:
+        """A campaign from plain Python configs (one per agent and world)."""
+        runs = {}
+        for cfg in configs:
+            cfg = dataclasses.replace(cfg, progress=False, threads=1).validate()
+            runs[f"{cfg.agent.name}-{cfg.env.name}"] = dataclasses.asdict(cfg)
+        return cls(name, runs, chunk_size)
+
+    def config(self) -> dict[str, Any]:
+        return {"name": self.name, "chunk_size": self.chunk_size, "runs": self.runs}
+
+    def seeds(self) -> list[int]:
+        return sorted({s for run in self.runs.values() for s in _seeds(run)})
+
+    def chunks(self) -> list[Chunk]:
+        out = []
+        for key, run in self.runs.items():
+            seeds = _seeds(run)
+            width = max(3, len(str(seeds[-1])))
+            for i in range(0, len(seeds), self.chunk_size):
+                part = tuple(seeds[i : i + self.chunk_size])
+                out.append(Chunk(f"{key}-{part[0]:0{width}d}-{part[-1]:0{width}d}", run, part))
+        return out
+
+
+def _seeds(run: dict) -> list[int]:
+    return list(range(run["seed"], run["seed"] + run["population"]))
+
+
+def define(spec: dict[str, Any], chunk_size: int = 25) -> Campaign:
+    """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict).
+
+    Each run's config: the agent's defaults, then per-world defaults, then tuned configs (all via
+    Hydra's config groups, as ``nfac-train`` composes them), then the definition's
+    ``overrides`` for the agent, then for ``<agent>-<world>``."""
+    known = {"name", "seed", "seeds", "agents", "worlds", "overrides"}
+    unknown = sorted(set(spec) - known)
+    if unknown:
+        raise CampaignError(f"unknown campaign setting {unknown[0]}; known: {', '.join(known)}")
+    name, seed, seeds = spec.get("name"), spec.get("seed", 0), spec.get("seeds")
+    agents, worlds = list(spec.get("agents") or []), dict(spec.get("worlds") or {})
+    overrides = dict(spec.get("overrides") or {})
+    _require(isinstance(name, str) and name.strip() != "", "campaign.name", name, "a name")
+    _require(_is_int(seed) and seed >= 0, "campaign.seed", seed, "an integer >= 0")
+    _require(_is_int(seeds) and seeds >= 1, "campaign.seeds", seeds, "an integer >= 1")
+    _require(_is_int(chunk_size) and chunk_size >= 1, "chunk_size", chunk_size, "an integer >= 1")
+    _require(bool(agents), "campaign.agents", agents, f"a list of {', '.join(AGENTS)}")
+    _require(bool(worlds), "campaign.worlds", worlds, "a map of world -> episodes")
+    for agent in agents:
+        _require(agent in AGENTS, "campaign.agents", agent, f"one of {', '.join(AGENTS)}")
+    for world, episodes in worlds.items():
+        _require(world in WORLDS, "campaign.worlds", world, f"one of {', '.join(WORLDS)}")
+        _require(_is_int(episodes) and episodes >= 1, f"campaign.worlds.{world}", episodes, ">= 1")
+    # keys for agents or worlds left out of this campaign are fine (e.g. campaign.agents=[nfac])
+    keys = {*AGENTS, *(f"{a}-{w}" for a in AGENTS for w in WORLDS)}
+    for key in overrides:
+        _require(key in keys, "campaign.overrides key", key, "an agent or <agent>-<world>")
+
+    configs = []
+    for agent in agents:
+        for world, episodes in worlds.items():
+            plain = compose_run(
+                agent, world, overrides.get(agent), overrides.get(f"{agent}-{world}")
+            )
+            plain.update(seed=seed, population=seeds, episodes=episodes)
+            try:
+                configs.append(from_dict(plain))
+            except ConfigError as e:
+                raise CampaignError(f"run {agent}-{world}: {e}") from None
+    return Campaign.of(name, configs, chunk_size)
+
+
+def compose_run(agent: str, world: str, *overrides: dict | None) -> dict[str, Any]:
+    """``conf/train.yaml`` for this agent and world, with dict overrides merged on top."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    args = [f"agent={agent}", f"env={world}"]
+    if GlobalHydra.instance().is_initialized():  # inside nfac-campaign: Hydra is set up
+        cfg = compose("train", overrides=args)
+    else:
+        with initialize_config_module("conf", version_base="1.3"):
+            cfg = compose("train", overrides=args)
+    # merged as plain data, so that an unknown key reaches from_dict's one-line message
+    merged = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    for extra in overrides:
+        if extra:
+            merged = OmegaConf.merge(merged, OmegaConf.create(extra))
+    return OmegaConf.to_container(merged, resolve=True)
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _require(ok: bool, name: str, value: Any, allowed: str) -> None:
+    if not ok:
+        raise CampaignError(f"invalid {name}={value!r}: must be {allowed}")
+
+
+# --- the directory -----------------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def claimed(out: Path) -> Iterator[None]:
+    """Hold the campaign directory: one campaign process per directory at a time."""
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / ".lock", "w") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise CampaignError(f"{out} is in use by another nfac-campaign; wait for it") from None
+        yield
+
+
+def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any]) -> None:
+    """Start, resume (same config only) or restart (``fresh``) the campaign in ``out``."""
+    path = out / "manifest.json"
+    config = campaign.config()
+    if fresh:
+        for sub in ("chunks", "checkpoints"):
+            shutil.rmtree(out / sub, ignore_errors=True)
+        path.unlink(missing_ok=True)
+    for sub in ("chunks", "checkpoints"):  # temporaries of writes that a kill interrupted
+        for tmp in (out / sub).glob(".*.tmp"):
+            tmp.unlink()
+    if path.is_file():
+        record = json.loads(path.read_text())
+        if record.get("config_hash") != config_hash(config):
+            where = _difference(record.get("config", {}), config) or "the config"
+            raise CampaignError(
+                f"{out} holds a campaign with a different config ({where} changed); "
+                "pass fresh=true to delete its results and start again, or choose another out="
+            )
+        _warn_provenance(record)
+    elif list((out / "chunks").glob("*.parquet")):
+        raise CampaignError(
+            f"{out}/chunks holds results but there is no manifest.json; "
+            "pass fresh=true to start again, or choose another out="
+        )
+    else:
+        record = manifest(config, campaign.seeds())
+    # The manifest keeps the first session's provenance; every session is listed under it.
+    record["sessions"] = [*record.get("sessions", []), session]
+    write_json(record, path)
+
+
+def _difference(a: Any, b: Any, prefix: str = "") -> str | None:
+    """The first dotted key where two configs differ."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for key in sorted(set(a) | set(b), key=str):
+            found = _difference(a.get(key), b.get(key), f"{prefix}{key}.")
+            if found:
+                return found
+        return None
+    return None if a == b else prefix.rstrip(".") or None
+
+
+def _warn_provenance(old: dict[str, Any]) -> None:
+    """Results can differ across versions and CPUs (MuJoCo): say so when resuming elsewhere."""
+    now = provenance()
+    for key in ("versions", "git_commit", "mjcf_hashes"):
+        if old.get(key) != now[key]:
+            log.warning("resuming with different %s than the campaign started with", key)
+    if old.get("cpu", {}).get("flags") != now["cpu"].get("flags"):
+        log.warning("resuming on a CPU with different instruction-set flags")
+
+
+# --- running -----------------------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def backend(
+    name: str, workers: int | None = None, scheduler_address: str | None = None
+) -> Iterator[str]:
+    """The joblib backend for the chunks; yields a description for the log."""
+    if name not in BACKENDS:
+        raise CampaignError(f"invalid backend={name!r}: must be one of {', '.join(BACKENDS)}")
+    if workers is not None and (not _is_int(workers) or workers < 1):
+        raise CampaignError(f"invalid workers={workers!r}: must be an integer >= 1 or null")
+    n = workers or os.cpu_count() or 1
+    if name == "sequential":  # in this process: for debugging
+        with joblib.parallel_config(backend="sequential", n_jobs=1):
+            yield "in this process"
+    elif name == "loky":
+        # one BLAS/OpenMP thread per worker process (joblib sets the variables at spawn)
+        with joblib.parallel_config(backend="loky", n_jobs=n, inner_max_num_threads=1):
+            yield f"loky, {n} processes"
+    elif name == "dask":
+        from distributed import Client, LocalCluster
+
+        with contextlib.ExitStack() as stack:
+            if scheduler_address:
+                client = stack.enter_context(Client(scheduler_address))
+                where = scheduler_address
+            else:  # Dask's nanny starts its workers with OMP/MKL/OpenBLAS threads at 1
+                cluster = stack.enter_context(
+                    LocalCluster(
+                        n_workers=n,
+                        threads_per_worker=1,
+                        processes=True,
+                        host="127.0.0.1",
+                        dashboard_address=None,
+                    )
+                )
+                client = stack.enter_context(Client(cluster))
+                where = "a local cluster"
+            threads = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
+            stack.enter_context(joblib.parallel_config(backend="dask", n_jobs=-1))
+            yield f"dask on {where}, {threads} worker threads"
+    else:
+        try:
+            from ray.util.joblib import register_ray
+        except ImportError:
+            raise CampaignError("backend=ray needs Ray: pip install 'ray[default]'") from None
+        register_ray()
+        with joblib.parallel_config(backend="ray", n_jobs=-1):
+            yield "ray"
+
+
+def run_campaign(
+    campaign: Campaign,
+    out: str | Path,
+    *,
+    backend_name: str = "loky",
+    workers: int | None = None,
+    scheduler_address: str | None = None,
+    checkpoint_every: int = 50,
+    fresh: bool = False,
+    progress: bool = True,
+) -> list[ChunkResult]:
+    """Run (or resume) the campaign in ``out``; returns the failed chunks (empty if none)."""
+    if not _is_int(checkpoint_every) or checkpoint_every < 1:
+        raise CampaignError(f"invalid checkpoint_every={checkpoint_every!r}: must be >= 1")
+    out = Path(out).resolve()  # workers may start elsewhere
+    chunks = campaign.chunks()
+    with claimed(out), backend(backend_name, workers, scheduler_address) as where:
+        session = {
+            "started": datetime.now(UTC).isoformat(timespec="seconds"),
+            "backend": where,
+            **{k: provenance()[k] for k in ("git_commit", "hostname")},
+        }
+        prepare(out, campaign, fresh, session)
+        todo = [c for c in chunks if not paths(out, c.name)[0].is_file()]
+        for c in chunks:  # a kill between a chunk's Parquet and its cleanup leaves these
+            if c not in todo:
+                for leftover in paths(out, c.name)[1:]:
+                    leftover.unlink(missing_ok=True)
+        resuming = sum(paths(out, c.name)[1].is_file() for c in todo)
+        runs = sum(len(c.seeds) for c in chunks)
+        log.info(
+            "campaign %s: %d runs in %d chunks (%d done, %d resuming from checkpoints) on %s; "
+            "results in %s",
+            campaign.name,
+            runs,
+            len(chunks),
+            len(chunks) - len(todo),
+            resuming,
+            where,
+            out,
+        )
+        todo.sort(key=lambda c: -COST[c.config["agent"]["name"]] * c.agent_episodes)
+        with _Bar(out, chunks, todo, progress) as bar:
+            failures = _execute(todo, out, checkpoint_every, bar)
+    if failures:
+        log.error("%d of %d chunks failed; rerun to retry them", len(failures), len(chunks))
+    else:
+        log.info("campaign %s complete: %s (nfac-report %s)", campaign.name, out, out)
+    return failures
+
+
+def _execute(todo: list[Chunk], out: Path, every: int, bar: _Bar) -> list[ChunkResult]:
+    jobs = (joblib.delayed(run_chunk)(c, str(out), every) for c in todo)
+    failures = []
+    for i, r in enumerate(joblib.Parallel(return_as="generator_unordered")(jobs), 1):
+        chunk = next(c for c in todo if c.name == r.name)
+        if r.ok and not paths(out, r.name)[0].is_file():
+            r.error = f"its results are not in {out}/chunks: workers must share that directory"
+        for note in r.notes:
+            log.warning("chunk %s: %s", r.name, note)
+        if r.ok:
+            (out / "errors" / f"{r.name}.txt").unlink(missing_ok=True)  # of an earlier attempt
+            rate = r.agent_episodes / r.seconds if r.seconds else 0.0
+            resumed = f", resumed at episode {r.resumed_at}" if r.resumed_at else ""
+            log.info(
+                "[%d/%d] %s (%s) done%s: %d agent-episodes in %.0f s (%.1f/s); "
+                "%d/%d runs reached the goal%s",
+                i,
+                len(todo),
+                r.name,
+                chunk.seed_text,
+                resumed,
+                r.agent_episodes,
+                r.seconds,
+                rate,
+                r.at_goal,
+                len(r.seeds),
+                f", {r.diverged} diverged" if r.diverged else "",
+            )
+        else:
+            trace = out / "errors" / f"{r.name}.txt"
+            if r.details:
+                trace.parent.mkdir(exist_ok=True)
+                trace.write_text(r.details)
+                r.error += f" (traceback in {trace})"
+            log.error("[%d/%d] %s (%s) failed: %s", i, len(todo), r.name, chunk.seed_text, r.error)
+            failures.append(r)
+        bar.finished(chunk, r.ok)
+    return failures
+
+
+class _Bar:
+    """One bar over the campaign's agent-episodes, fed from the chunks' progress notes (polled
+    in a thread: loky and Dask workers cannot reach the parent's bar)."""
+
+    def __init__(self, out: Path, chunks: list[Chunk], todo: list[Chunk], enabled: bool):
+        self.out, self.todo = out, {c.name: c for c in todo}
+        self.runs = sum(len(c.seeds) for c in chunks)
+        self.runs_done = sum(len(c.seeds) for c in chunks if c.name not in self.todo)
+        self.base = sum(c.agent_episodes for c in chunks if c.name not in self.todo)
+        self.failed = 0
+        self.bar = tqdm(
+            total=sum(c.agent_episodes for c in chunks),
+            initial=self._count(),
+            unit="ep",
+            unit_scale=True,
+            desc="agent-episodes",
+            disable=not enabled,
+            dynamic_ncols=True,
+        )
+        self._postfix()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._poll, daemon=True)
+
+    def __enter__(self) -> _Bar:
+        self._redirect = logging_redirect_tqdm()  # log lines above the bar, not through it
+        self._redirect.__enter__()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        self._thread.join()
+        self._update()
+        self.bar.close()
+        self._redirect.__exit__(*exc)
+
+    def finished(self, chunk: Chunk, ok: bool) -> None:
+        del self.todo[chunk.name]
+        if ok:
+            self.base += chunk.agent_episodes
+            self.runs_done += len(chunk.seeds)
+        else:
+            self.failed += 1
+        self._update()
+
+    def _count(self) -> int:
+        running = 0
+        for name in list(self.todo):
+            # no note yet (not started), or gone (finished meanwhile)
+            with contextlib.suppress(OSError, ValueError, KeyError):
+                running += json.loads(paths(self.out, name)[2].read_text())["agent_episodes"]
+        return self.base + running
+
+    def _update(self) -> None:
+        self.bar.update(max(0, self._count() - self.bar.n))
+        self._postfix()
+
+    def _postfix(self) -> None:
+        failed = f", {self.failed} chunks failed" if self.failed else ""
+        self.bar.set_postfix_str(f"runs {self.runs_done}/{self.runs}{failed}")
+
+    def _poll(self) -> None:
+        while not self._stop.wait(1.0):
+            self._update()
+
+
+# --- the command -------------------------------------------------------------------------------
+
+
+@hydra.main(version_base="1.3", config_path="pkg://conf", config_name="campaign")
+def _main(cfg: DictConfig) -> None:
+    prog = "nfac-campaign"
+    started = time.perf_counter()
+    try:
+        spec = OmegaConf.to_container(cfg.campaign, resolve=True)
+        campaign = define(spec, cfg.chunk_size)
+        failures = run_campaign(
+            campaign,
+            cfg.out,
+            backend_name=cfg.backend,
+            workers=cfg.workers,
+            scheduler_address=cfg.dask.scheduler_address,
+            checkpoint_every=cfg.checkpoint_every,
+            fresh=cfg.fresh,
+            progress=cfg.progress,
+        )
+    except (CampaignError, ConfigError) as e:
+        fail(prog, str(e))
+        return
+    if failures:
+        print(f"{prog}: {len(failures)} chunk(s) failed:", file=sys.stderr)
+        for r in failures:
+            lo, hi = r.seeds[0], r.seeds[-1]
+            print(f"  {r.name} (seeds {lo}-{hi}): {r.error}", file=sys.stderr)
+        sys.exit(1)
+    minutes = (time.perf_counter() - started) / 60
+    print(f"{prog}: {campaign.name} complete in {minutes:.1f} min; results in {cfg.out}")
+
+
+def main() -> None:
+    """``nfac-campaign campaign=quick [workers=2] [backend=dask] [fresh=true]``"""
+    preflight("nfac-campaign", "campaign")
+    _main()

@@ -1,0 +1,601 @@
+"""nfac-tune: an Optuna study of one agent's meta-parameters on one world (DESIGN sections 5, 6, 8).
+
+Objective. Every trial trains the same tuning seeds (common random numbers: two trials differ only
+in their meta-parameters, not in their luck) as one population for N episodes, and is scored as
+Figure 2 reads: the mean over episodes of the median over seeds of best-so-far steps (the area
+under the median curve, normalised by episodes): minimised on Acrobot, maximised on Cartpole.
+
+Pruning. The score of episodes 1..m is reported every ``report_every`` episodes and Optuna's
+``MedianPruner`` stops a trial whose partial score is worse than the median of the completed
+trials' at the same episode. Every trial reports at the same episodes on the same seeds, so the
+comparison is like for like. Not ``WilcoxonPruner``: it tests per-instance values arriving one
+instance at a time, while a population trains all its seeds at once (per-seed values are final
+only at the end), and with the few seeds a study can afford its signed-rank test cannot reach
+significance (with 4 seeds the smallest two-sided p is 0.125). Not successive halving or
+Hyperband: their rungs need far more trials than the dozen an RL study here can pay for.
+
+Storage. ``sqlite`` (default, embedded: ``<out>/study.db``) for one process; ``journal``
+(``<out>/journal.log``, Optuna's JournalStorage) for local worker processes; any RDB URL
+(PostgreSQL) for several machines. The same study name on the same storage resumes the study.
+
+Budget. ``trials`` counts every trial of the study: earlier sessions, other workers' running
+ones, pruned and failed ones. A worker checks it before asking for a trial, and a trial that lost
+the race for the last slot is not run. Interrupted trials (Ctrl-C, a dead worker) are marked
+void, do not count, and their parameters are queued to be tried again first.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import multiprocessing
+import os
+import socket
+import sys
+import threading
+import time
+import traceback
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import optuna
+import pandas as pd
+from optuna.trial import TrialState
+from tqdm import tqdm
+
+from envs.tasks import MAX_STEPS, TASKS
+from nfac.config import ConfigError, TrainConfig, from_dict
+from nfac.loop import PopulationRun
+from nfac.search_space import SearchSpace, load_space
+
+FINISHED = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
+VOID = "void"  # user attr of a FAIL trial that does not count (interrupted, or over the budget)
+
+
+class TuneError(ConfigError):
+    """A study that cannot run as asked; the message is one line."""
+
+
+@dataclass
+class SamplerConfig:
+    startup_trials: int = 5  # random trials before TPE models the results
+    seed: int | None = None  # makes a one-worker study repeatable
+
+
+@dataclass
+class PrunerConfig:
+    name: str = "median"  # median | none
+    startup_trials: int = 3  # completed trials before any pruning
+    warmup_episodes: int = 10  # no pruning before this episode
+
+
+@dataclass
+class ReevaluateConfig:
+    top: int = 3  # the best trials re-run on fresh seeds; the best of them is exported
+    seed: int = 1000  # fresh seeds seed .. seed + population - 1
+    population: int = 8
+
+
+@dataclass
+class TuneConfig:
+    """A study: the base run (world, agent defaults and fixed settings, tuning seeds, episodes),
+    the space its trials sample, where it is stored and what it writes."""
+
+    train: TrainConfig
+    space: SearchSpace
+    study: str = "study"
+    out: Path = Path("runs/tune/study")
+    storage: str = "sqlite"
+    trials: int = 12
+    workers: int = 1
+    report_every: int = 10
+    fixed: dict[str, Any] = field(default_factory=dict)  # agent settings held fixed (exported)
+    sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    pruner: PrunerConfig = field(default_factory=PrunerConfig)
+    reevaluate: ReevaluateConfig = field(default_factory=ReevaluateConfig)
+    export: str | None = "tuned"  # tuned: conf/tuned/<agent>-<world>.yaml; a .yaml path; None
+    progress: bool = True
+
+    def validate(self) -> TuneConfig:
+        self.train.validate()
+        self.out = Path(self.out)
+        for name in ("trials", "workers"):
+            if getattr(self, name) < 1:
+                raise TuneError(f"invalid {name}={getattr(self, name)}: must be an integer >= 1")
+        if self.report_every < 0:
+            raise TuneError(f"invalid report_every={self.report_every}: must be >= 0")
+        if self.pruner.name not in ("median", "none"):
+            raise TuneError(f"invalid pruner.name={self.pruner.name!r}: must be median or none")
+        r = self.reevaluate
+        if r.top < 0 or r.population < 1 or r.seed < 0:
+            raise TuneError("invalid reevaluate: needs top >= 0, population >= 1, seed >= 0")
+        if set(self.fresh_seeds) & set(self.seeds):
+            raise TuneError(
+                f"fresh seeds {r.seed}..{r.seed + r.population - 1} overlap the tuning seeds "
+                f"{self.seeds[0]}..{self.seeds[-1]}: set reevaluate.seed beyond them"
+            )
+        if self.export not in (None, "tuned") and not str(self.export).endswith(".yaml"):
+            raise TuneError(f"invalid export={self.export!r}: use tuned, a .yaml path, or null")
+        if self.workers > 1 and storage_url(self.storage, self.out).startswith("sqlite"):
+            raise TuneError(
+                f"workers={self.workers} cannot share a SQLite file (Optuna's FAQ): "
+                "use storage=journal, or an RDB URL such as postgresql://user@host/db"
+            )
+        if not self.space.params:
+            raise TuneError(f"nothing to tune: every parameter of {self.space.source} is fixed")
+        return self
+
+    @property
+    def world(self) -> str:
+        return self.train.env.name
+
+    @property
+    def seeds(self) -> list[int]:
+        return self.train.seeds
+
+    @property
+    def fresh_seeds(self) -> list[int]:
+        r = self.reevaluate
+        return list(range(r.seed, r.seed + r.population))
+
+    @property
+    def milestones(self) -> list[int]:
+        """The episodes at which a trial reports its partial score (the last is the final one)."""
+        n, k = self.train.episodes, self.report_every
+        return [m for m in range(k, n, k)] + [n] if k else [n]
+
+    @property
+    def direction(self) -> str:
+        return "minimize" if TASKS[self.world].lower_is_better else "maximize"
+
+    def setup(self) -> dict[str, Any]:
+        """What gives a trial's score its meaning; a resumed study must match it."""
+        return _plain(
+            {
+                "agent": dataclasses.asdict(self.train.agent),
+                "env": dataclasses.asdict(self.train.env),
+                "seeds": self.seeds,
+                "episodes": self.train.episodes,
+                "space": self.space.as_dict(),
+            }
+        )
+
+
+# --- the objective ------------------------------------------------------------------------------
+
+
+def score(df: pd.DataFrame, world: str, episodes: int, seeds: Sequence[int]) -> float:
+    """Figure 2 as one number: the mean over episodes 1..``episodes`` of the median over seeds of
+    best-so-far steps.
+
+    A diverged agent's rows stop where its numbers became NaN; it counts as failing from then on
+    (500 steps on Acrobot, 0 on Cartpole), so a setting is never rewarded for blowing up after a
+    lucky start."""
+    worst = MAX_STEPS if TASKS[world].lower_is_better else 0
+    best = df.pivot(index="episode", columns="seed", values="best").astype(float)
+    best = best.reindex(index=range(1, episodes + 1), columns=list(seeds)).fillna(worst)
+    return float(best.median(axis=1).mean())
+
+
+def outcome(df: pd.DataFrame, world: str, seeds: Sequence[int]) -> dict[str, Any]:
+    """Per-seed facts of a run, kept with its trial: final best, goal reached, divergence."""
+    last = df.groupby("seed").last()
+    lower = TASKS[world].lower_is_better
+    reached = (last.best < MAX_STEPS) if lower else (last.best >= MAX_STEPS)
+    return {
+        "episodes": int(last.episode.min()) if len(last) else 0,
+        "final_best": [int(last.best[s]) if s in last.index else None for s in seeds],
+        "reached_goal": int(reached.sum()),
+        "diverged_seeds": [int(s) for s in last.index[last.diverged.astype(bool)]],
+    }
+
+
+def with_agent(train: TrainConfig, settings: dict[str, Any]) -> TrainConfig:
+    """``train`` with some agent settings replaced, validated."""
+    plain = dataclasses.asdict(train)
+    plain["agent"].update(settings)
+    return from_dict(plain)
+
+
+def evaluate(
+    train: TrainConfig,
+    seeds: Sequence[int],
+    milestones: Sequence[int] | None = None,
+    report: Callable[[float, int, pd.DataFrame], None] | None = None,
+) -> tuple[float, pd.DataFrame]:
+    """Train ``seeds`` as one population and score it; ``report(score, episode, frame)`` is called
+    at each milestone (it may raise ``optuna.TrialPruned`` to stop)."""
+    run = PopulationRun(train, seeds=list(seeds))
+    value, df = float("nan"), None
+    for m in milestones or [train.episodes]:
+        df = run.run(until=m)
+        value = score(df, train.env.name, m, seeds)
+        if report is not None:
+            report(value, m, df)
+    return value, df
+
+
+def _objective(cfg: TuneConfig, trial: optuna.Trial) -> float:
+    train = with_agent(cfg.train, cfg.space.suggest(trial))
+
+    def report(value: float, episode: int, df: pd.DataFrame) -> None:
+        for key, item in outcome(df, cfg.world, cfg.seeds).items():
+            trial.set_user_attr(key, item)
+        trial.report(value, episode)
+        if episode < cfg.train.episodes and trial.should_prune():
+            raise optuna.TrialPruned(f"score {value:g} at episode {episode}")
+
+    return evaluate(train, cfg.seeds, cfg.milestones, report)[0]
+
+
+# --- storage and study --------------------------------------------------------------------------
+
+
+def storage_url(spec: str, out: Path) -> str:
+    """The storage as a URL-like text: sqlite:///..., journal:..., or the RDB URL given."""
+    if spec == "sqlite":
+        return f"sqlite:///{(Path(out) / 'study.db').resolve()}"
+    if spec == "journal":
+        return f"journal:{(Path(out) / 'journal.log').resolve()}"
+    if "://" in spec:
+        return spec
+    if spec.endswith(".log"):
+        return f"journal:{Path(spec).resolve()}"
+    raise TuneError(
+        f"invalid storage={spec!r}: use sqlite, journal, a journal file path ending in .log, "
+        "or an RDB URL (sqlite:///study.db, postgresql://user:password@host/db)"
+    )
+
+
+def storage_text(spec: str, out: Path) -> str:
+    """The storage for people and files: an RDB URL without its password."""
+    url = storage_url(spec, out)
+    if url.startswith("journal:"):
+        return url
+    from sqlalchemy.engine import make_url
+
+    return make_url(url).render_as_string(hide_password=True)
+
+
+def open_storage(spec: str, out: Path) -> optuna.storages.BaseStorage:
+    url = storage_url(spec, out)
+    try:
+        if url.startswith("journal:"):
+            path = Path(url.removeprefix("journal:"))
+            path.parent.mkdir(parents=True, exist_ok=True)
+            from optuna.storages.journal import JournalFileBackend
+
+            return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+        if url.startswith("sqlite:///"):
+            Path(url.removeprefix("sqlite:///")).parent.mkdir(parents=True, exist_ok=True)
+        return optuna.storages.RDBStorage(url)
+    except Exception as e:  # bad URL, server down, missing driver, wrong password...
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise TuneError(f"cannot open storage {storage_text(spec, out)}: {first}") from None
+
+
+def open_study(cfg: TuneConfig, worker: int = 0) -> optuna.Study:
+    """Create the study or load it to resume; refuse one made with different settings."""
+    storage = open_storage(cfg.storage, cfg.out)
+    pruner = (
+        optuna.pruners.MedianPruner(
+            n_startup_trials=cfg.pruner.startup_trials, n_warmup_steps=cfg.pruner.warmup_episodes
+        )
+        if cfg.pruner.name == "median"
+        else optuna.pruners.NopPruner()
+    )
+    study = optuna.create_study(
+        storage=storage,
+        study_name=cfg.study,
+        direction=cfg.direction,
+        pruner=pruner,
+        load_if_exists=True,
+    )
+    if study.direction.name.lower() != cfg.direction:
+        raise TuneError(f"study {cfg.study!r} was created to {study.direction.name.lower()}")
+    setup, stored = cfg.setup(), study.user_attrs.get("setup")
+    if stored is None:
+        study.set_user_attr("setup", setup)
+    elif stored != setup:
+        raise TuneError(
+            f"study {cfg.study!r} in {storage_text(cfg.storage, cfg.out)} was made with "
+            f"{_first_difference(stored, setup)}: rerun with its settings, or name a new study"
+        )
+    # A seed per (seed, worker, session): resumed sessions and parallel workers do not replay
+    # the same random start-up suggestions.
+    seed = cfg.sampler.seed
+    if seed is not None:
+        seed = int(np.random.SeedSequence([seed, worker, len(study.trials)]).generate_state(1)[0])
+    study.sampler = optuna.samplers.TPESampler(n_startup_trials=cfg.sampler.startup_trials, seed=seed)
+    return study
+
+
+def _first_difference(old: Any, new: Any, path: str = "") -> str:
+    if isinstance(old, dict) and isinstance(new, dict):
+        for key in sorted(set(old) | set(new)):
+            if old.get(key) != new.get(key):
+                return _first_difference(old.get(key), new.get(key), f"{path}{key}.")
+    return f"{path.rstrip('.')}={json.dumps(old)} (this run: {json.dumps(new)})"
+
+
+def counted(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
+    """The trials that count against the budget: all but the void ones."""
+    return [t for t in study.get_trials(deepcopy=False) if VOID not in t.user_attrs]
+
+
+def _void(study: optuna.Study, trial: optuna.Trial, reason: str, retry: bool) -> None:
+    trial.set_user_attr(VOID, reason)
+    study.tell(trial, state=TrialState.FAIL, skip_if_finished=True)
+    if retry and trial.params:
+        study.enqueue_trial(trial.params, user_attrs={"retry_of": trial.number})
+
+
+def fail_interrupted(study: optuna.Study) -> int:
+    """Void the running trials whose worker on this host is gone (killed, machine restarted);
+    their parameters are tried again first. Returns how many."""
+    host, n = socket.gethostname(), 0
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        pid = t.user_attrs.get("pid")
+        if t.user_attrs.get("host") == host and pid is not None and not _alive(pid):
+            trial = optuna.trial.Trial(study, t._trial_id)
+            _void(study, trial, f"interrupted: worker pid {pid} is gone", retry=True)
+            n += 1
+    return n
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+# --- workers ------------------------------------------------------------------------------------
+
+
+def run_worker(cfg: TuneConfig, worker: int = 0) -> int:
+    """Ask, evaluate and tell trials until the study's budget is used; returns how many ran."""
+    study = open_study(cfg, worker)
+    ran = 0
+    while len(counted(study)) < cfg.trials:
+        trial = study.ask()
+        ahead = sum(1 for t in counted(study) if t.number < trial.number)
+        if ahead >= cfg.trials:  # another worker took the last slot between check and ask
+            _void(study, trial, "over the budget: another worker took the last slot", retry=False)
+            break
+        for key, value in {"worker": worker, "host": socket.gethostname(), "pid": os.getpid()}.items():
+            trial.set_user_attr(key, value)
+        started = time.perf_counter()
+        try:
+            value = _objective(cfg, trial)
+        except optuna.TrialPruned:
+            trial.set_user_attr("seconds", time.perf_counter() - started)
+            study.tell(trial, state=TrialState.PRUNED)
+        except KeyboardInterrupt:
+            _void(study, trial, "interrupted", retry=True)
+            raise
+        except Exception as e:  # a failed trial is recorded as such and the study goes on
+            trial.set_user_attr("error", " ".join(f"{type(e).__name__}: {e}".split())[:500])
+            trial.set_user_attr("traceback", traceback.format_exc()[-4000:])
+            study.tell(trial, state=TrialState.FAIL)
+        else:
+            trial.set_user_attr("seconds", time.perf_counter() - started)
+            study.tell(trial, value)
+        ran += 1
+    return ran
+
+
+def _worker_process(cfg: TuneConfig, worker: int) -> None:
+    """A spawned worker: one thread (workers share the cores), one-line errors."""
+    from nfac.workers import limit_threads
+
+    limit_threads()
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    try:
+        run_worker(cfg, worker)
+    except KeyboardInterrupt:
+        sys.exit(130)
+    except Exception as e:
+        print(f"nfac-tune: worker {worker}: {type(e).__name__}: {e}", file=sys.stderr)
+        sys.exit(1)
+
+
+def run_workers(cfg: TuneConfig) -> None:
+    """Run the study's trials: in this process, or in ``cfg.workers`` spawned processes."""
+    if cfg.workers == 1:
+        run_worker(cfg, 0)
+        return
+    ctx = multiprocessing.get_context("spawn")  # no forked torch/MuJoCo state
+    procs = [ctx.Process(target=_worker_process, args=(cfg, i)) for i in range(cfg.workers)]
+    for p in procs:
+        p.start()
+    try:
+        for p in procs:
+            p.join()
+    except KeyboardInterrupt:
+        for p in procs:  # they got the same Ctrl-C: let them void their trials and stop
+            p.join(timeout=30)
+        raise
+    failed = [f"worker {i} exit code {p.exitcode}" for i, p in enumerate(procs) if p.exitcode]
+    if failed:
+        print(f"nfac-tune: {', '.join(failed)}", file=sys.stderr)
+
+
+class Progress:
+    """A bar of the study's finished trials, read from the storage every few seconds (so it
+    counts every worker's trials, in any process)."""
+
+    def __init__(self, cfg: TuneConfig, every: float = 2.0):
+        self.cfg, self.every = cfg, every
+        self.stop = threading.Event()
+        self.bar = tqdm(
+            total=cfg.trials,
+            unit="trial",
+            disable=not cfg.progress,
+            dynamic_ncols=True,
+            desc=f"{cfg.study}: {cfg.train.agent.name} on {cfg.world}",
+        )
+        self.thread = threading.Thread(target=self._loop, daemon=True)
+        self.told: set[int] = set()
+
+    def __enter__(self) -> Progress:
+        if self.cfg.progress:
+            self.study = optuna.load_study(
+                study_name=self.cfg.study, storage=open_storage(self.cfg.storage, self.cfg.out)
+            )
+            self.refresh()
+            self.thread.start()
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.stop.set()
+        if self.thread.is_alive():
+            self.thread.join()
+            self.refresh()
+        self.bar.close()
+
+    def _loop(self) -> None:
+        while not self.stop.wait(self.every):
+            with contextlib.suppress(Exception):  # a busy storage: try again next time
+                self.refresh()
+
+    def refresh(self) -> None:
+        trials = counted(self.study)
+        done = [t for t in trials if t.state in FINISHED]
+        for t in done:
+            if t.state == TrialState.FAIL and t.number not in self.told:
+                self.told.add(t.number)
+                self.bar.write(f"trial {t.number} failed: {t.user_attrs.get('error', '?')}")
+        self.bar.n = len(done)
+        complete = [t for t in done if t.state == TrialState.COMPLETE]
+        parts = [f"{sum(t.state == TrialState.RUNNING for t in trials)} running"]
+        parts.append(f"{sum(t.state == TrialState.PRUNED for t in done)} pruned")
+        if complete:
+            best = (min if self.cfg.direction == "minimize" else max)(complete, key=_value)
+            parts.insert(0, f"best {best.value:.4g} (#{best.number})")
+        self.bar.set_postfix_str(", ".join(parts), refresh=False)
+        self.bar.refresh()
+
+
+def _value(t: optuna.trial.FrozenTrial) -> float:
+    return float(t.value)
+
+
+# --- the session --------------------------------------------------------------------------------
+
+
+def tune(cfg: TuneConfig) -> dict[str, Any]:
+    """Run (or resume) the study to its budget, then re-evaluate, export, plot and summarise.
+    Returns the summary written to ``<out>/tuning_summary.json``."""
+    from nfac.tune_output import finish
+
+    cfg.validate()
+    cfg.out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    study = open_study(cfg)
+    fail_interrupted(study)
+    with Progress(cfg):
+        run_workers(cfg)
+    return finish(cfg, open_study(cfg), time.perf_counter() - started)
+
+
+def _plain(obj: Any) -> Any:
+    """JSON-shaped data (tuples to lists), as storages give it back."""
+    return json.loads(json.dumps(obj))
+
+
+# --- command line -------------------------------------------------------------------------------
+
+
+def _config(plain: dict[str, Any], fixed_names: Sequence[str]) -> TuneConfig:
+    """A ``TuneConfig`` from the resolved Hydra config; ``fixed_names``: agent settings set on the
+    command line, held fixed for the study (and dropped from its space)."""
+    plain = dict(plain)
+    train = from_dict({k: plain.pop(k) for k in ("env", "agent", "seed", "population",
+                                                 "episodes", "threads") if k in plain})
+    fixed = {n: getattr(train.agent, n) for n in fixed_names}
+    space = load_space(plain.pop("space"))
+    space = SearchSpace(tuple(p for p in space.params if p.name not in fixed), space.source)
+    sections = {"sampler": SamplerConfig, "pruner": PrunerConfig, "reevaluate": ReevaluateConfig}
+    kwargs: dict[str, Any] = {}
+    for key, value in plain.items():
+        if key in sections:
+            names = {f.name for f in dataclasses.fields(sections[key])}
+            unknown = sorted(set(value or {}) - names)
+            if unknown:
+                raise TuneError(f"unknown setting {key}.{unknown[0]}; known: {', '.join(sorted(names))}")
+            value = sections[key](**(value or {}))
+        elif key not in {f.name for f in dataclasses.fields(TuneConfig)} or key in ("train", "space", "fixed"):
+            raise TuneError(f"unknown setting {key}")
+        kwargs[key] = value
+    return TuneConfig(train=train, space=space, fixed=fixed, **kwargs).validate()
+
+
+def _fixed_names(overrides: Sequence[str]) -> list[str]:
+    """Agent settings given on the command line (``agent.actor_epochs=300``)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    names = []
+    for o in OverridesParser.create().parse_overrides(list(overrides)):
+        key = o.key_or_group
+        if key.startswith("agent.") and not o.is_delete():
+            names.append(key.removeprefix("agent."))
+    return names
+
+
+def _main(cfg) -> None:  # the Hydra task
+    from hydra.core.hydra_config import HydraConfig
+    from omegaconf import OmegaConf
+
+    from nfac.cli import fail
+
+    prog = "nfac-tune"
+    try:
+        plain = OmegaConf.to_container(cfg, resolve=True)
+        tune_cfg = _config(plain, _fixed_names(HydraConfig.get().overrides.task))
+        if tune_cfg.progress:
+            optuna.logging.set_verbosity(optuna.logging.WARNING)  # the bar says it
+        summary = tune(tune_cfg)
+    except ConfigError as e:
+        fail(prog, str(e))
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; rerun the same command to resume", file=sys.stderr)
+        sys.exit(130)
+    print(_closing_line(summary))
+
+
+def _closing_line(summary: dict[str, Any]) -> str:
+    t, best = summary["trials"], summary.get("best_trial")
+    head = (
+        f"{summary['study']}: {t['complete']} complete, {t['pruned']} pruned, {t['failed']} failed "
+        f"of {t['budget']} trials"
+    )
+    if not best:
+        return f"{head}; no trial completed"
+    exported = summary.get("exported") or {}
+    where = f"; tuned config {exported['path']}" if exported.get("path") else ""
+    return (
+        f"{head}; best tuning score {best['score']:.4g} (trial {best['number']}); "
+        f"exported trial {exported.get('trial')} (fresh seeds {exported.get('fresh_score', float('nan')):.4g})"
+        f"{where}; report files in {summary['out']}"
+    )
+
+
+def main() -> None:
+    """``nfac-tune env=cartpole agent=nfac trials=12 population=4 episodes=40 [workers=2
+    storage=journal|postgresql://...]``; rerun the same command to resume."""
+    import hydra
+
+    from nfac.cli import preflight
+
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    preflight("nfac-tune", "tune")
+    hydra.main(version_base="1.3", config_path="pkg://conf", config_name="tune")(_main)()
