@@ -30,6 +30,7 @@ test-slow: $(STAMP)  ## the slow tests (learning evidence)
 
 bench: $(STAMP)  ## the benchmarks (print ratios; not timed tests)
 	$(BIN)/python benchmarks/bench_envs.py
+	$(BIN)/python benchmarks/bench_train.py
 
 format: $(STAMP)  ## format and autofix with ruff
 	$(BIN)/ruff format .
