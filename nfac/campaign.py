@@ -1,6 +1,6 @@
 """Campaigns: agents x worlds x seeds, trained in population chunks on joblib workers.
 
-A campaign definition (``sweeps/campaign/*.yaml``) names agents, worlds with their episodes, and
+A campaign definition (``sweeps/campaign/*.yaml``) names agents, worlds, episodes per world, and
 seeds. Each (agent, world) run is composed from the same Hydra config groups as ``nfac-train``
 (so tuned configs in ``conf/tuned/`` win over the defaults), then split into chunks of seeds. A
 chunk is one ``PopulationRun`` in one worker (see ``nfac.workers``); joblib runs the chunks on
@@ -103,24 +103,25 @@ def define(spec: dict[str, Any], chunk_size: int = 25) -> Campaign:
     Each run's config: the agent's defaults, then per-world defaults, then tuned configs (all via
     Hydra's config groups, as ``nfac-train`` composes them), then the definition's
     ``overrides`` for the agent, then for ``<agent>-<world>``."""
-    known = {"name", "seed", "seeds", "agents", "worlds", "overrides"}
-    unknown = sorted(set(spec) - known)
+    known = ("name", "seed", "seeds", "agents", "worlds", "episodes", "overrides")
+    unknown = sorted(set(spec) - set(known))
     if unknown:
         raise CampaignError(f"unknown campaign setting {unknown[0]}; known: {', '.join(known)}")
     name, seed, seeds = spec.get("name"), spec.get("seed", 0), spec.get("seeds")
-    agents, worlds = list(spec.get("agents") or []), dict(spec.get("worlds") or {})
-    overrides = dict(spec.get("overrides") or {})
+    agents, worlds = list(spec.get("agents") or []), list(spec.get("worlds") or [])
+    episodes, overrides = dict(spec.get("episodes") or {}), dict(spec.get("overrides") or {})
     _require(isinstance(name, str) and name.strip() != "", "campaign.name", name, "a name")
     _require(_is_int(seed) and seed >= 0, "campaign.seed", seed, "an integer >= 0")
     _require(_is_int(seeds) and seeds >= 1, "campaign.seeds", seeds, "an integer >= 1")
     _require(_is_int(chunk_size) and chunk_size >= 1, "chunk_size", chunk_size, "an integer >= 1")
     _require(bool(agents), "campaign.agents", agents, f"a list of {', '.join(AGENTS)}")
-    _require(bool(worlds), "campaign.worlds", worlds, "a map of world -> episodes")
+    _require(bool(worlds), "campaign.worlds", worlds, f"a list of {', '.join(WORLDS)}")
     for agent in agents:
         _require(agent in AGENTS, "campaign.agents", agent, f"one of {', '.join(AGENTS)}")
-    for world, episodes in worlds.items():
+    for world in worlds:
         _require(world in WORLDS, "campaign.worlds", world, f"one of {', '.join(WORLDS)}")
-        _require(_is_int(episodes) and episodes >= 1, f"campaign.worlds.{world}", episodes, ">= 1")
+        n = episodes.get(world)
+        _require(_is_int(n) and n >= 1, f"campaign.episodes.{world}", n, "an integer >= 1")
     # keys for agents or worlds left out of this campaign are fine (e.g. campaign.agents=[nfac])
     keys = {*AGENTS, *(f"{a}-{w}" for a in AGENTS for w in WORLDS)}
     for key in overrides:
@@ -128,11 +129,11 @@ def define(spec: dict[str, Any], chunk_size: int = 25) -> Campaign:
 
     configs = []
     for agent in agents:
-        for world, episodes in worlds.items():
+        for world in worlds:
             plain = compose_run(
                 agent, world, overrides.get(agent), overrides.get(f"{agent}-{world}")
             )
-            plain.update(seed=seed, population=seeds, episodes=episodes)
+            plain.update(seed=seed, population=seeds, episodes=episodes[world])
             try:
                 configs.append(from_dict(plain))
             except ConfigError as e:
@@ -239,15 +240,19 @@ def _warn_provenance(old: dict[str, Any]) -> None:
 # --- running -----------------------------------------------------------------------------------
 
 
+def _check_backend(name: str, workers: int | None) -> None:
+    if name not in BACKENDS:
+        raise CampaignError(f"invalid backend={name!r}: must be one of {', '.join(BACKENDS)}")
+    if workers is not None and (not _is_int(workers) or workers < 1):
+        raise CampaignError(f"invalid workers={workers!r}: must be an integer >= 1 or null")
+
+
 @contextlib.contextmanager
 def backend(
     name: str, workers: int | None = None, scheduler_address: str | None = None
 ) -> Iterator[str]:
     """The joblib backend for the chunks; yields a description for the log."""
-    if name not in BACKENDS:
-        raise CampaignError(f"invalid backend={name!r}: must be one of {', '.join(BACKENDS)}")
-    if workers is not None and (not _is_int(workers) or workers < 1):
-        raise CampaignError(f"invalid workers={workers!r}: must be an integer >= 1 or null")
+    _check_backend(name, workers)
     n = workers or os.cpu_count() or 1
     if name == "sequential":  # in this process: for debugging
         with joblib.parallel_config(backend="sequential", n_jobs=1):
@@ -302,6 +307,7 @@ def run_campaign(
     """Run (or resume) the campaign in ``out``; returns the failed chunks (empty if none)."""
     if not _is_int(checkpoint_every) or checkpoint_every < 1:
         raise CampaignError(f"invalid checkpoint_every={checkpoint_every!r}: must be >= 1")
+    _check_backend(backend_name, workers)  # before touching the directory
     out = Path(out).resolve()  # workers may start elsewhere
     chunks = campaign.chunks()
     with claimed(out), backend(backend_name, workers, scheduler_address) as where:
@@ -331,7 +337,8 @@ def run_campaign(
         )
         todo.sort(key=lambda c: -COST[c.config["agent"]["name"]] * c.agent_episodes)
         with _Bar(out, chunks, todo, progress) as bar:
-            failures = _execute(todo, out, checkpoint_every, bar)
+            parent = os.getpid() if backend_name == "loky" else None  # workers are children
+            failures = _execute(todo, out, checkpoint_every, parent, bar)
     if failures:
         log.error("%d of %d chunks failed; rerun to retry them", len(failures), len(chunks))
     else:
@@ -339,8 +346,10 @@ def run_campaign(
     return failures
 
 
-def _execute(todo: list[Chunk], out: Path, every: int, bar: _Bar) -> list[ChunkResult]:
-    jobs = (joblib.delayed(run_chunk)(c, str(out), every) for c in todo)
+def _execute(
+    todo: list[Chunk], out: Path, every: int, parent: int | None, bar: _Bar
+) -> list[ChunkResult]:
+    jobs = (joblib.delayed(run_chunk)(c, str(out), every, parent) for c in todo)
     failures = []
     for i, r in enumerate(joblib.Parallel(return_as="generator_unordered")(jobs), 1):
         chunk = next(c for c in todo if c.name == r.name)

@@ -84,10 +84,13 @@ def limit_threads() -> None:
     torch.set_num_threads(1)
 
 
-def run_chunk(chunk: Chunk, root: str, checkpoint_every: int) -> ChunkResult:
+def run_chunk(
+    chunk: Chunk, root: str, checkpoint_every: int, parent: int | None = None
+) -> ChunkResult:
     """Train a chunk to the end (from its checkpoint if there is one) and write its Parquet.
 
-    Never raises: a failure comes back as a result with the error, so the other chunks go on."""
+    Never raises: a failure comes back as a result with the error, so the other chunks go on.
+    ``parent``: the campaign's pid, for a worker process to stop when the campaign is killed."""
     started = time.perf_counter()
     result = ChunkResult(chunk.name, chunk.seeds)
     try:
@@ -96,7 +99,7 @@ def run_chunk(chunk: Chunk, root: str, checkpoint_every: int) -> ChunkResult:
         run = _restore(chunk, ckpt, result)
         done = int(run.episodes.sum())
         result.resumed_at = int(run.episodes.min())
-        progress = _Progress(note, done)
+        progress = _Progress(note, done, parent)
         while not run.finished:
             # every agent stops at the next multiple of checkpoint_every, then the run is saved
             low = int(run.episodes[~run.done].min())
@@ -140,13 +143,17 @@ class _Progress:
     """Notes the chunk's agent-episodes in a small file now and then, for the parent's bar
     (works with any backend whose workers share the campaign directory)."""
 
-    def __init__(self, path: Path, done: int):
-        self.path, self.done, self.last = path, done, 0.0
+    def __init__(self, path: Path, done: int, parent: int | None):
+        self.path, self.done, self.parent, self.last = path, done, parent, 0.0
         self._write()
 
     def __call__(self, finished: int, at_goal: int) -> None:
         self.done += finished
         if time.monotonic() - self.last >= PROGRESS_EVERY:
+            if self.parent is not None and os.getppid() != self.parent:
+                # the campaign was killed: loky would let this orphan train on for hours; a
+                # rerun resumes from the last checkpoint
+                os._exit(1)
             self._write()
 
     def _write(self) -> None:

@@ -1,0 +1,24 @@
+# nfac-campaign: a campaign from sweeps/campaign/ (agents x worlds x seeds) on joblib workers.
+#   nfac-campaign                                  # the quick campaign, all cores, runs/quick/
+#   nfac-campaign campaign=figure2 workers=2       # the paper's Figure 2 campaign
+#   nfac-campaign backend=dask dask.scheduler_address=tcp://head:8786   # a Dask cluster
+# Rerunning the same command resumes; a changed config is refused unless fresh=true.
+defaults:
+  - campaign: quick
+  - _self_
+
+out: runs/${campaign.name}  # the campaign directory: manifest.json, chunks/*.parquet
+chunk_size: 25  # seeds per population (one worker job); fixed for a campaign directory
+checkpoint_every: 50  # episodes between checkpoints of a running chunk
+fresh: false  # true: delete the directory's results and start the campaign again
+backend: loky  # loky (local processes) | dask | ray | sequential (in this process)
+workers: null  # loky processes or LocalCluster workers; null = one per core
+dask:
+  scheduler_address: null  # e.g. tcp://10.0.0.1:8786; null = start a LocalCluster on loopback
+progress: true  # the overall bar (runs, agent-episodes/s, ETA)
+
+hydra:
+  searchpath:
+    - pkg://sweeps  # campaign definitions live in sweeps/campaign/
+  run:
+    dir: ${out}  # Hydra's record (.hydra/) and the log (campaign.log) beside the results

@@ -1,0 +1,11 @@
+# Figure 2 of Zimmer et al. (2016): NFAC, CACLA and random, 150 runs each, on both worlds.
+# Meta-parameters: conf/tuned/<agent>-<world>.yaml where nfac-tune wrote one, else the defaults.
+name: figure2
+seed: 0  # runs use seeds seed .. seed + seeds - 1, the same for every agent and world
+seeds: 150
+agents: [nfac, cacla, random]
+worlds: [acrobot, cartpole]
+episodes:  # learning episodes per run, per world (the paper's figure axes)
+  acrobot: 1000
+  cartpole: 3000
+overrides: {}  # agent or <agent>-<world>: settings merged over the composed config

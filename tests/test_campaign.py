@@ -1,0 +1,315 @@
+"""Campaigns: chunked runs on joblib workers equal plain population runs, survive SIGKILL, refuse
+a changed config, report failing chunks, and run the same on Dask as on loky."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+from hydra import compose, initialize_config_module
+
+from analysis.load import load_store
+from nfac.campaign import Campaign, CampaignError, define, run_campaign
+from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.loop import COLUMNS, PopulationRun
+
+CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
+TRAIN = [sys.executable, "-c", "from nfac.cli import train; train()"]
+SMALL_NFAC = dict(actor_epochs=100, critic_epochs=100, fitted_iterations=3)
+# a tiny campaign on the command line: NFAC (small fits) and CACLA on Cartpole, seeds 0-3
+TINY = [
+    "campaign.agents=[nfac,cacla]",
+    "campaign.worlds=[cartpole]",
+    "campaign.episodes.cartpole=6",
+    "campaign.seeds=4",
+    "chunk_size=2",
+    "progress=false",
+    *(f"campaign.overrides.nfac.agent.{k}={v}" for k, v in SMALL_NFAC.items()),
+]
+
+
+def nfac_campaign(*args, cwd, timeout=300):
+    return subprocess.run(
+        [*CAMPAIGN, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout
+    )
+
+
+def cfg(agent, episodes, seeds=4, **kw) -> TrainConfig:
+    agent_kw = SMALL_NFAC if agent == "nfac" else {}
+    return TrainConfig(
+        env=EnvConfig("cartpole", exploration="gaussian"),
+        agent=AgentConfig(agent, **{**agent_kw, **kw}),
+        seed=0,
+        population=seeds,
+        episodes=episodes,
+        progress=False,
+    )
+
+
+def reference(*configs: TrainConfig) -> pd.DataFrame:
+    """Each (agent, world) as one uninterrupted population of all its seeds."""
+    return pd.concat([PopulationRun(c).run() for c in configs], ignore_index=True)
+
+
+def results(out) -> pd.DataFrame:
+    return pd.concat([pd.read_parquet(p) for p in sorted((out / "chunks").glob("*.parquet"))])
+
+
+def same_rows(got: pd.DataFrame, want: pd.DataFrame) -> None:
+    """Same rows, none missing, none duplicated, identical values (wall time aside)."""
+    key = ["agent", "env", "seed", "episode"]
+    cols = [c for c in COLUMNS if c != "wall_time"]
+    assert not got.duplicated(key).any()
+    got = got[cols].sort_values(key, ignore_index=True)
+    want = want[cols].sort_values(key, ignore_index=True)
+    pd.testing.assert_frame_equal(got, want)
+
+
+@pytest.fixture(scope="module")
+def tiny_reference():
+    return reference(cfg("nfac", 6), cfg("cacla", 6))
+
+
+def test_chunks_cover_every_seed_once_and_seed_zero():
+    campaign = Campaign.of("t", [cfg("random", 3, seeds=7), cfg("cacla", 3, seeds=7)], 3)
+    chunks = campaign.chunks()
+    assert [c.name for c in chunks[:3]] == [
+        "random-cartpole-000-002",
+        "random-cartpole-003-005",
+        "random-cartpole-006-006",
+    ]
+    for key in ("random", "cacla"):
+        seeds = [s for c in chunks if c.name.startswith(key) for s in c.seeds]
+        assert seeds == list(range(7))
+
+
+def test_definition_composes_defaults_and_overrides():
+    campaign = define(
+        {
+            "name": "d",
+            "seeds": 3,
+            "agents": ["nfac", "cacla"],
+            "worlds": ["acrobot", "cartpole"],
+            "episodes": {"acrobot": 5, "cartpole": 7},
+            "overrides": {"nfac": {"agent": {"critic_epochs": 9}}, "nfac-acrobot": {"seed": 4}},
+        },
+        chunk_size=2,
+    )
+    runs = campaign.runs
+    assert set(runs) == {"nfac-acrobot", "nfac-cartpole", "cacla-acrobot", "cacla-cartpole"}
+    assert runs["cacla-cartpole"]["env"]["exploration"] == "gaussian"  # from conf/env/
+    assert runs["cacla-acrobot"]["agent"]["epsilon"] == 0.1  # from conf/agent/cacla.yaml
+    assert runs["nfac-cartpole"]["agent"]["critic_epochs"] == 9
+    assert runs["nfac-cartpole"]["episodes"] == 7 and runs["nfac-cartpole"]["population"] == 3
+    # the definition's seed and episodes win over any override of them
+    assert runs["nfac-acrobot"]["seed"] == 0 and runs["nfac-acrobot"]["episodes"] == 5
+    # the shipped definitions compose
+    with initialize_config_module("conf", version_base="1.3"):
+        for name, seeds in (("figure2", 150), ("quick", None)):
+            spec = compose("campaign", overrides=[f"campaign={name}"]).campaign
+            assert len(define(dict(spec)).chunks()) >= 6
+            assert seeds is None or spec.seeds == seeds
+
+
+@pytest.mark.parametrize(
+    "change,message",
+    [
+        ({"agents": ["sarsa"]}, "invalid campaign.agents='sarsa': must be one of nfac"),
+        ({"worlds": ["pendulum"]}, "invalid campaign.worlds='pendulum'"),
+        ({"episodes": {"acrobot": 0}}, "invalid campaign.episodes.acrobot=0"),
+        ({"worlds": ["cartpole"]}, "invalid campaign.episodes.cartpole=None"),
+        ({"seeds": 0}, "invalid campaign.seeds=0"),
+        ({"overrides": {"cacla": {"agent": {"gamma": 2}}}}, "run cacla-acrobot: invalid agent"),
+        ({"overrides": {"cacla": {"agent": {"alpha": 2}}}}, "unknown setting agent.alpha"),
+        ({"population": 3}, "unknown campaign setting population"),
+    ],
+)
+def test_bad_definitions_are_one_line_errors(change, message):
+    spec = {"name": "x", "seeds": 2, "agents": ["cacla"], "worlds": ["acrobot"], **change}
+    spec["episodes"] = change.get("episodes", {"acrobot": 2})
+    with pytest.raises(CampaignError) as e:
+        define(spec)
+    assert message in str(e.value) and "\n" not in str(e.value)
+
+
+def test_tiny_campaign_end_to_end_with_two_workers(tmp_path, tiny_reference):
+    out = tmp_path / "c"
+    proc = nfac_campaign(*TINY, "workers=2", f"out={out}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "loky, 2 processes" in proc.stdout
+    assert sorted(p.name for p in (out / "chunks").iterdir()) == [
+        "cacla-cartpole-000-001.parquet",
+        "cacla-cartpole-002-003.parquet",
+        "nfac-cartpole-000-001.parquet",
+        "nfac-cartpole-002-003.parquet",
+    ]
+    same_rows(results(out), tiny_reference)  # chunks of 2 seeds == populations of 4
+    assert not list((out / "checkpoints").iterdir())  # dropped once the Parquet is written
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["seeds"] == [0, 1, 2, 3] and len(manifest["config_hash"]) == 64
+    assert manifest["config"]["runs"]["nfac-cartpole"]["agent"]["critic_epochs"] == 100
+    assert manifest["versions"]["mujoco"] and manifest["cpu"] and manifest["mjcf_hashes"]
+    assert len(manifest["sessions"]) == 1
+    store = load_store(out)  # the analysis reads the campaign directory as it is
+    assert len(store.frame) == 4 * 2 * 6 and len(store.manifests) == 1
+    # a rerun skips what is complete
+    again = nfac_campaign(*TINY, "backend=sequential", f"out={out}", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "4 chunks (4 done, 0 resuming" in again.stdout
+    assert len(json.loads((out / "manifest.json").read_text())["sessions"]) == 2
+
+
+def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
+    episodes = 40
+    args = [
+        "campaign.agents=[nfac]",
+        "campaign.worlds=[cartpole]",
+        f"campaign.episodes.cartpole={episodes}",
+        "campaign.seeds=4",
+        "chunk_size=2",
+        "checkpoint_every=4",
+        "workers=2",
+        "progress=false",
+        *(f"campaign.overrides.nfac.agent.{k}={v}" for k, v in SMALL_NFAC.items()),
+        f"out={tmp_path / 'c'}",
+    ]
+    out = tmp_path / "c"
+    proc = subprocess.Popen(
+        [*CAMPAIGN, *args],
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # its own process group: the kill takes the workers too
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not list((out / "checkpoints").glob("*.pkl")) and proc.poll() is None:
+            assert time.monotonic() < deadline, "no checkpoint within 120 s"
+            time.sleep(0.05)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    assert len(list((out / "chunks").glob("*.parquet"))) < 2  # it was killed mid-campaign
+    rerun = nfac_campaign(*args, cwd=tmp_path)
+    assert rerun.returncode == 0, rerun.stderr
+    assert "resumed at episode" in rerun.stdout
+    same_rows(results(out), reference(cfg("nfac", episodes)))
+    assert not list((out / "checkpoints").iterdir())
+    assert not list(out.rglob("*.tmp"))
+
+
+def test_dask_local_cluster_gives_the_same_results_as_loky(tmp_path, tiny_reference):
+    campaign = Campaign.of("t", [cfg("nfac", 6), cfg("cacla", 6)], chunk_size=2)
+    failures = run_campaign(
+        campaign, tmp_path / "d", backend_name="dask", workers=2, progress=False
+    )
+    assert failures == []
+    same_rows(results(tmp_path / "d"), tiny_reference)  # as loky's, in the end-to-end test
+
+
+def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
+    out = tmp_path / "c"
+    first = Campaign.of("t", [cfg("random", 3)], chunk_size=2)
+    assert run_campaign(first, out, backend_name="sequential", progress=False) == []
+    args = [
+        "campaign=quick",
+        "campaign.name=t",
+        "campaign.agents=[random]",
+        "campaign.worlds=[cartpole]",
+        "campaign.episodes.cartpole=5",
+        "campaign.seeds=4",
+        "chunk_size=2",
+        "backend=sequential",
+        f"out={out}",
+    ]
+    proc = nfac_campaign(*args, cwd=tmp_path)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert "different config (runs.random-cartpole.episodes changed)" in lines[0]
+    assert "fresh=true" in lines[0]
+    assert (out / "chunks" / "random-cartpole-000-001.parquet").is_file()  # left untouched
+    fresh = nfac_campaign(*args, "fresh=true", "progress=false", cwd=tmp_path)
+    assert fresh.returncode == 0, fresh.stderr
+    assert set(results(out).episode) == {1, 2, 3, 4, 5}
+
+
+def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
+    out = tmp_path / "c"
+    # a real failure inside one worker: its checkpoint cannot be written over a directory
+    (out / "checkpoints" / "random-cartpole-000-001.pkl").mkdir(parents=True)
+    args = [
+        "campaign.agents=[random]",
+        "campaign.worlds=[cartpole]",
+        "campaign.episodes.cartpole=4",
+        "campaign.seeds=6",
+        "chunk_size=2",
+        "checkpoint_every=2",
+        "backend=sequential",
+        "progress=false",
+        f"out={out}",
+    ]
+    proc = nfac_campaign(*args, cwd=tmp_path)
+    assert proc.returncode == 1
+    assert "1 chunk(s) failed" in proc.stderr
+    assert "random-cartpole-000-001 (seeds 0-1): IsADirectoryError" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert (out / "errors" / "random-cartpole-000-001.txt").read_text().startswith("Traceback")
+    done = sorted(p.name for p in (out / "chunks").glob("*.parquet"))
+    assert done == ["random-cartpole-002-003.parquet", "random-cartpole-004-005.parquet"]
+    (out / "checkpoints" / "random-cartpole-000-001.pkl").rmdir()  # fixed: a rerun retries it
+    again = nfac_campaign(*args, cwd=tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "3 chunks (2 done" in again.stdout
+    assert not (out / "errors" / "random-cartpole-000-001.txt").exists()
+
+
+def test_bad_runner_settings_are_one_line_errors(tmp_path):
+    campaign = Campaign.of("t", [cfg("random", 1)])
+    for kw, message in (
+        ({"backend_name": "spark"}, "invalid backend='spark': must be one of loky, dask"),
+        ({"workers": 0}, "invalid workers=0"),
+        ({"checkpoint_every": 0}, "invalid checkpoint_every=0"),
+    ):
+        with pytest.raises(CampaignError, match=message):
+            run_campaign(campaign, tmp_path / "c", **kw)
+    assert not (tmp_path / "c").exists()  # refused before touching the directory
+    proc = nfac_campaign("campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "choose one of figure2, quick" in lines[0], proc.stderr
+
+
+def test_train_multirun_on_the_joblib_launcher(tmp_path):
+    proc = subprocess.run(
+        [
+            *TRAIN,
+            "-m",
+            "hydra/launcher=joblib",
+            "hydra.launcher.n_jobs=2",
+            "env=acrobot,cartpole",
+            "agent=random",
+            "population=1",
+            "episodes=1",
+            "progress=false",
+            f"hydra.sweep.dir={tmp_path / 'm'}",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert len(list((tmp_path / "m").glob("*/results.parquet"))) == 2
+
+
+def test_the_slurm_launcher_config_composes():
+    with initialize_config_module("conf", version_base="1.3"):
+        cfg = compose("train", overrides=["hydra/launcher=slurm"], return_hydra_config=True)
+    assert cfg.hydra.launcher._target_.endswith("SlurmLauncher")
+    assert cfg.hydra.launcher.cpus_per_task == 1
