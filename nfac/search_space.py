@@ -155,7 +155,12 @@ def _categorical(name: str, spec: dict, bad) -> Param:
 def _range(name: str, spec: dict, bad) -> Param:
     kind = spec["type"]
     number = int if kind == "int" else int | float
-    low, high, log, step = spec.get("low"), spec.get("high"), spec.get("log", False), spec.get("step")
+    low, high, log, step = (
+        spec.get("low"),
+        spec.get("high"),
+        spec.get("log", False),
+        spec.get("step"),
+    )
     for key, value in (("low", low), ("high", high)):
         if not isinstance(value, number) or isinstance(value, bool) or not math.isfinite(value):
             raise bad(f"{key} must be {'an integer' if kind == 'int' else 'a finite number'}")

@@ -18,10 +18,11 @@ Storage. ``sqlite`` (default, embedded: ``<out>/study.db``) for one process; ``j
 (``<out>/journal.log``, Optuna's JournalStorage) for local worker processes; any RDB URL
 (PostgreSQL) for several machines. The same study name on the same storage resumes the study.
 
-Budget. ``trials`` counts every trial of the study: earlier sessions, other workers' running
-ones, pruned and failed ones. A worker checks it before asking for a trial, and a trial that lost
-the race for the last slot is not run. Interrupted trials (Ctrl-C, a dead worker) are marked
-void, do not count, and their parameters are queued to be tried again first.
+Budget. ``trials`` counts every started trial of the study: earlier sessions', other workers'
+running ones, pruned and failed ones (queued trials count once taken). A worker checks it before
+asking for a trial, and a trial that lost the race for the last slot is not run. Interrupted
+trials (Ctrl-C, a dead worker) are marked void, do not count, and their parameters are queued to
+be tried again first.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ import sys
 import threading
 import time
 import traceback
+import typing
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -109,6 +111,13 @@ class TuneConfig:
                 raise TuneError(f"invalid {name}={getattr(self, name)}: must be an integer >= 1")
         if self.report_every < 0:
             raise TuneError(f"invalid report_every={self.report_every}: must be >= 0")
+        for name, value in (
+            ("sampler.startup_trials", self.sampler.startup_trials),
+            ("pruner.startup_trials", self.pruner.startup_trials),
+            ("pruner.warmup_episodes", self.pruner.warmup_episodes),
+        ):
+            if value < 0:
+                raise TuneError(f"invalid {name}={value}: must be >= 0")
         if self.pruner.name not in ("median", "none"):
             raise TuneError(f"invalid pruner.name={self.pruner.name!r}: must be median or none")
         r = self.reevaluate
@@ -188,7 +197,7 @@ def outcome(df: pd.DataFrame, world: str, seeds: Sequence[int]) -> dict[str, Any
     lower = TASKS[world].lower_is_better
     reached = (last.best < MAX_STEPS) if lower else (last.best >= MAX_STEPS)
     return {
-        "episodes": int(last.episode.min()) if len(last) else 0,
+        "trained_episodes": int(last.episode.max()) if len(last) else 0,
         "final_best": [int(last.best[s]) if s in last.index else None for s in seeds],
         "reached_goal": int(reached.sum()),
         "diverged_seeds": [int(s) for s in last.index[last.diverged.astype(bool)]],
@@ -243,13 +252,22 @@ def storage_url(spec: str, out: Path) -> str:
     if spec == "journal":
         return f"journal:{(Path(out) / 'journal.log').resolve()}"
     if "://" in spec:
-        return spec
+        return _driver(spec)
     if spec.endswith(".log"):
         return f"journal:{Path(spec).resolve()}"
     raise TuneError(
         f"invalid storage={spec!r}: use sqlite, journal, a journal file path ending in .log, "
         "or an RDB URL (sqlite:///study.db, postgresql://user:password@host/db)"
     )
+
+
+def _driver(url: str) -> str:
+    """SQLAlchemy 2.1 reads ``postgresql://`` as psycopg 3; the project ships psycopg2."""
+    from importlib.util import find_spec
+
+    if url.startswith("postgresql://") and not find_spec("psycopg") and find_spec("psycopg2"):
+        return "postgresql+psycopg2://" + url.removeprefix("postgresql://")
+    return url
 
 
 def storage_text(spec: str, out: Path) -> str:
@@ -311,7 +329,9 @@ def open_study(cfg: TuneConfig, worker: int = 0) -> optuna.Study:
     seed = cfg.sampler.seed
     if seed is not None:
         seed = int(np.random.SeedSequence([seed, worker, len(study.trials)]).generate_state(1)[0])
-    study.sampler = optuna.samplers.TPESampler(n_startup_trials=cfg.sampler.startup_trials, seed=seed)
+    study.sampler = optuna.samplers.TPESampler(
+        n_startup_trials=cfg.sampler.startup_trials, seed=seed
+    )
     return study
 
 
@@ -324,8 +344,13 @@ def _first_difference(old: Any, new: Any, path: str = "") -> str:
 
 
 def counted(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
-    """The trials that count against the budget: all but the void ones."""
-    return [t for t in study.get_trials(deepcopy=False) if VOID not in t.user_attrs]
+    """The trials that count against the budget: started (running or finished), not void.
+    Queued (waiting) trials count once a worker takes them."""
+    return [
+        t
+        for t in study.get_trials(deepcopy=False)
+        if t.state != TrialState.WAITING and VOID not in t.user_attrs
+    ]
 
 
 def _void(study: optuna.Study, trial: optuna.Trial, reason: str, retry: bool) -> None:
@@ -371,7 +396,8 @@ def run_worker(cfg: TuneConfig, worker: int = 0) -> int:
         if ahead >= cfg.trials:  # another worker took the last slot between check and ask
             _void(study, trial, "over the budget: another worker took the last slot", retry=False)
             break
-        for key, value in {"worker": worker, "host": socket.gethostname(), "pid": os.getpid()}.items():
+        tags = {"worker": worker, "host": socket.gethostname(), "pid": os.getpid()}
+        for key, value in tags.items():  # who runs it: a dead worker's trial can be recovered
             trial.set_user_attr(key, value)
         started = time.perf_counter()
         try:
@@ -515,28 +541,45 @@ def _plain(obj: Any) -> Any:
 # --- command line -------------------------------------------------------------------------------
 
 
-def _config(plain: dict[str, Any], fixed_names: Sequence[str]) -> TuneConfig:
+def tune_config(plain: dict[str, Any], fixed_names: Sequence[str] = ()) -> TuneConfig:
     """A ``TuneConfig`` from the resolved Hydra config; ``fixed_names``: agent settings set on the
     command line, held fixed for the study (and dropped from its space)."""
     plain = dict(plain)
-    train = from_dict({k: plain.pop(k) for k in ("env", "agent", "seed", "population",
-                                                 "episodes", "threads") if k in plain})
+    run_keys = ("env", "agent", "seed", "population", "episodes", "threads")
+    train = from_dict({k: plain.pop(k) for k in run_keys if k in plain})
     fixed = {n: getattr(train.agent, n) for n in fixed_names}
-    space = load_space(plain.pop("space"))
+    space = load_space(str(plain.pop("space", f"{train.agent.name}-{train.env.name}")))
     space = SearchSpace(tuple(p for p in space.params if p.name not in fixed), space.source)
-    sections = {"sampler": SamplerConfig, "pruner": PrunerConfig, "reevaluate": ReevaluateConfig}
-    kwargs: dict[str, Any] = {}
-    for key, value in plain.items():
-        if key in sections:
-            names = {f.name for f in dataclasses.fields(sections[key])}
-            unknown = sorted(set(value or {}) - names)
-            if unknown:
-                raise TuneError(f"unknown setting {key}.{unknown[0]}; known: {', '.join(sorted(names))}")
-            value = sections[key](**(value or {}))
-        elif key not in {f.name for f in dataclasses.fields(TuneConfig)} or key in ("train", "space", "fixed"):
-            raise TuneError(f"unknown setting {key}")
+    return _fill(TuneConfig, plain, train=train, space=space, fixed=fixed).validate()
+
+
+def _fill(cls: type, values: dict[str, Any], prefix: str = "", **given: Any) -> Any:
+    """``cls(**values)`` with each value checked against its field's type: one-line errors."""
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls) if f.name not in given]
+    kwargs = dict(given)
+    for key, value in values.items():
+        if key not in names:
+            raise TuneError(f"unknown setting {prefix}{key}; known: {', '.join(sorted(names))}")
+        hint = hints[key]
+        if dataclasses.is_dataclass(hint):
+            kwargs[key] = _fill(hint, dict(value or {}), f"{prefix}{key}.")
+            continue
+        options = typing.get_args(hint) or (hint,)
+        if value is None and type(None) in options:
+            ok = True
+        elif bool in options:
+            ok = isinstance(value, bool)
+        elif int in options:
+            ok = isinstance(value, int) and not isinstance(value, bool)
+        else:  # str or Path
+            ok = isinstance(value, str | Path)
+        if not ok:
+            words = {int: "an integer", bool: "true or false", str: "a string", type(None): "null"}
+            kind = " or ".join(words.get(o, o.__name__) for o in options)
+            raise TuneError(f"invalid {prefix}{key}={value!r}: must be {kind}")
         kwargs[key] = value
-    return TuneConfig(train=train, space=space, fixed=fixed, **kwargs).validate()
+    return cls(**kwargs)
 
 
 def _fixed_names(overrides: Sequence[str]) -> list[str]:
@@ -560,7 +603,7 @@ def _main(cfg) -> None:  # the Hydra task
     prog = "nfac-tune"
     try:
         plain = OmegaConf.to_container(cfg, resolve=True)
-        tune_cfg = _config(plain, _fixed_names(HydraConfig.get().overrides.task))
+        tune_cfg = tune_config(plain, _fixed_names(HydraConfig.get().overrides.task))
         if tune_cfg.progress:
             optuna.logging.set_verbosity(optuna.logging.WARNING)  # the bar says it
         summary = tune(tune_cfg)
@@ -580,12 +623,14 @@ def _closing_line(summary: dict[str, Any]) -> str:
     )
     if not best:
         return f"{head}; no trial completed"
-    exported = summary.get("exported") or {}
-    where = f"; tuned config {exported['path']}" if exported.get("path") else ""
+    exported = summary["exported"]
+    fresh = exported["fresh_score"]
     return (
-        f"{head}; best tuning score {best['score']:.4g} (trial {best['number']}); "
-        f"exported trial {exported.get('trial')} (fresh seeds {exported.get('fresh_score', float('nan')):.4g})"
-        f"{where}; report files in {summary['out']}"
+        f"{head}; best tuning score {best['score']:.4g} (trial {best['number']}); exported "
+        f"trial {exported['trial']}"
+        + (f" (fresh seeds: {fresh:.4g})" if fresh is not None else "")
+        + (f" to {exported['path']}" if exported["path"] else "")
+        + f"; summary and plots in {summary['out']}"
     )
 
 

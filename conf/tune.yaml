@@ -1,0 +1,47 @@
+# nfac-tune: an Optuna study of one agent's meta-parameters on one world (DESIGN section 8).
+#   nfac-tune env=cartpole agent=nfac trials=12 population=4 episodes=40
+#   nfac-tune ... workers=2 storage=journal           # local worker processes share the study
+#   nfac-tune ... storage=postgresql://user:pw@host/db # several machines share it
+# Rerun the same command to resume: the study name and storage identify it.
+# An agent setting given on the command line (agent.actor_epochs=300) is held fixed for the study.
+defaults:
+  - env: acrobot
+  - agent: nfac
+  - optional per_world@agent: ${agent}-${env}  # the same defaults nfac-train starts from
+  - _self_
+
+study: ${agent.name}-${env.name}  # the study's name in its storage
+space: ${agent.name}-${env.name}  # sweeps/spaces/<space>.yaml, or a path to a .yaml file
+out: runs/tune/${study}  # plots/, tuning_summary.json, the tuned config; the SQLite/journal file
+storage: sqlite  # sqlite: <out>/study.db, one process | journal: <out>/journal.log, local workers
+                 # | a journal file path ending in .log | an RDB URL (postgresql://..., several machines)
+trials: 12  # the study's budget: all its trials, earlier sessions and other workers included
+workers: 1  # local worker processes (needs storage=journal or an RDB URL)
+
+# The objective: every trial trains the same tuning seeds (common random numbers).
+seed: 0
+population: 4  # tuning seeds seed .. seed + population - 1
+episodes: 40
+report_every: 10  # the pruner sees the score every so many episodes (0: only at the end)
+threads: 1
+
+sampler:
+  startup_trials: 5  # random trials before TPE models the results
+  seed: null  # an integer makes a one-worker study repeatable
+pruner:
+  name: median  # median | none
+  startup_trials: 3  # completed trials before any pruning
+  warmup_episodes: 10  # no pruning before this episode
+reevaluate:
+  top: 3  # the best trials are re-run on fresh seeds; the best of them is exported
+  seed: 1000  # fresh seeds seed .. seed + population - 1, disjoint from the tuning seeds
+  population: 8
+export: tuned  # tuned: conf/tuned/<agent>-<world>.yaml, picked up by nfac-train; a .yaml path; null
+progress: true
+
+hydra:
+  run:
+    dir: ${out}/hydra/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/tune/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra:job.num}-${study}

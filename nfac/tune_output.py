@@ -1,0 +1,289 @@
+"""What a finished study leaves behind: its best trials re-evaluated on fresh seeds, the winner as
+a Hydra config (``conf/tuned/<agent>-<world>.yaml``), Optuna's plots and ``tuning_summary.json``.
+
+The analysis report (``nfac-report``) reads ``tuning_summary.json`` and ``plots/*.png`` from the
+study's output directory.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import tempfile
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from datetime import datetime
+from importlib import resources
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import optuna
+import yaml
+from optuna.trial import FrozenTrial, TrialState
+
+from nfac.config import AgentConfig, TrainConfig
+from nfac.results import provenance, write_json
+from nfac.tune import VOID, TuneConfig, counted, evaluate, outcome, storage_text, with_agent
+
+PLOTS = ("optimization_history", "param_importances", "parallel_coordinate", "intermediate_values")
+
+
+def finish(cfg: TuneConfig, study: optuna.Study, seconds: float) -> dict[str, Any]:
+    """Re-evaluate, export, plot and summarise; returns the summary."""
+    results = reevaluate(cfg, study)
+    chosen = _choose(cfg, study, results)
+    exported: dict[str, Any] = {}
+    if chosen is not None:
+        trial, fresh = chosen
+        path = export_path(cfg)
+        text = tuned_yaml(cfg, study, trial, fresh)
+        _write_text(cfg.out / f"{cfg.train.agent.name}-{cfg.world}.yaml", text)
+        if path is not None:
+            _write_text(path, text)
+        exported = {
+            "trial": trial.number,
+            "tuning_score": trial.value,
+            "fresh_score": fresh,
+            "path": str(path) if path else None,
+            "settings": tuned_settings(cfg, trial),
+        }
+    summary = _summary(cfg, study, results, exported, save_plots(study, cfg.out / "plots"), seconds)
+    write_json(summary, cfg.out / "tuning_summary.json")
+    return summary
+
+
+# --- re-evaluation on fresh seeds ---------------------------------------------------------------
+
+
+def top_trials(cfg: TuneConfig, study: optuna.Study, k: int) -> list[FrozenTrial]:
+    complete = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    return sorted(complete, key=lambda t: t.value, reverse=cfg.direction == "maximize")[:k]
+
+
+def _fresh_run(train: TrainConfig, seeds: list[int]) -> dict[str, Any]:
+    value, df = evaluate(train, seeds)
+    return {"fresh_score": value, **outcome(df, train.env.name, seeds)}
+
+
+def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
+    """The top trials trained on the fresh seeds for the same episodes (the tuning score of the
+    best of many trials is biased upwards by selection; fresh seeds are not). Results are kept
+    in the study, so a rerun of a finished study does not train them again."""
+    seeds, episodes = cfg.fresh_seeds, cfg.train.episodes
+    cache = dict(study.user_attrs.get("reevaluated", {}))
+    top = top_trials(cfg, study, cfg.reevaluate.top)
+
+    def cached(t: FrozenTrial) -> dict[str, Any] | None:
+        hit = cache.get(str(t.number))
+        return hit if hit and hit["fresh_seeds"] == seeds and hit["episodes"] == episodes else None
+
+    todo = [t for t in top if cached(t) is None]
+    jobs = [(with_agent(cfg.train, t.params), seeds) for t in todo]
+    if cfg.workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(
+            min(cfg.workers, len(jobs)), mp_context=get_context("spawn")
+        ) as ex:
+            runs = list(ex.map(_fresh_run, *zip(*jobs, strict=True)))
+    else:
+        runs = [_fresh_run(*job) for job in jobs]
+    for t, run in zip(todo, runs, strict=True):
+        cache[str(t.number)] = {**run, "fresh_seeds": seeds, "episodes": episodes}
+    if todo:
+        study.set_user_attr("reevaluated", cache)
+    return [
+        {"trial": t.number, "tuning_score": t.value, **cached(t), "params": t.params} for t in top
+    ]
+
+
+def _choose(
+    cfg: TuneConfig, study: optuna.Study, results: list[dict[str, Any]]
+) -> tuple[FrozenTrial, float | None] | None:
+    """The trial to export: the best on fresh seeds (ties: the better tuning score), or the best
+    tuning score when nothing was re-evaluated."""
+    if results:
+        sign = 1 if cfg.direction == "minimize" else -1
+        best = min(results, key=lambda r: sign * r["fresh_score"])  # first of ties: tuning order
+        return study.trials[best["trial"]], best["fresh_score"]
+    top = top_trials(cfg, study, 1)
+    return (top[0], None) if top else None
+
+
+# --- the tuned config ---------------------------------------------------------------------------
+
+
+def export_path(cfg: TuneConfig) -> Path | None:
+    """``tuned``: the installed ``conf/tuned/<agent>-<world>.yaml``, which nfac-train and the
+    campaign runner compose (``optional tuned@agent``)."""
+    if cfg.export is None:
+        return None
+    if cfg.export == "tuned":
+        return (
+            Path(str(resources.files("conf")))
+            / "tuned"
+            / f"{cfg.train.agent.name}-{cfg.world}.yaml"
+        )
+    return Path(cfg.export)
+
+
+def tuned_settings(cfg: TuneConfig, trial: FrozenTrial) -> dict[str, Any]:
+    """The agent settings that, on top of the defaults, give the trial's agent: the study's fixed
+    settings and the trial's sampled ones, in ``AgentConfig`` order."""
+    settings = {**cfg.fixed, **trial.params}
+    return {f.name: settings[f.name] for f in dataclasses.fields(AgentConfig) if f.name in settings}
+
+
+def tuned_yaml(
+    cfg: TuneConfig, study: optuna.Study, trial: FrozenTrial, fresh: float | None
+) -> str:
+    p = provenance()
+    v = p["versions"]
+    seeds, fresh_seeds = cfg.seeds, cfg.fresh_seeds
+    sense = "lower is better" if cfg.direction == "minimize" else "higher is better"
+    fresh_text = (
+        f"{fresh:.6g} on fresh seeds {fresh_seeds[0]}-{fresh_seeds[-1]}"
+        if fresh is not None
+        else "not re-evaluated"
+    )
+    lines = [
+        f"# {cfg.train.agent.name} on {cfg.world}, tuned by nfac-tune "
+        f"({datetime.now().astimezone().isoformat(timespec='seconds')}).",
+        f"# study {study.study_name!r} in {storage_text(cfg.storage, cfg.out)}; "
+        f"trial {trial.number} of {len(counted(study))}.",
+        f"# score (mean over episodes of the median best-so-far steps, {sense}): "
+        f"{trial.value:.6g} on tuning seeds {seeds[0]}-{seeds[-1]}, {fresh_text}; "
+        f"{cfg.train.episodes} episodes.",
+        f"# versions: nfac-platform {v.get('nfac-platform')}, optuna {v.get('optuna')}, "
+        f"torch {v.get('torch')}, mujoco {v.get('mujoco')}, python {v.get('python')}; "
+        f"git {p['git_commit'] or 'unknown'}{' (dirty)' if p['git_dirty'] else ''}.",
+        f"# nfac-train env={cfg.world} agent={cfg.train.agent.name} composes these keys into "
+        "agent (conf/train.yaml: optional tuned@agent).",
+    ]
+    if cfg.fixed:
+        lines.append(f"# held fixed during the study: {', '.join(sorted(cfg.fixed))}.")
+    body = yaml.safe_dump(tuned_settings(cfg, trial), sort_keys=False, default_flow_style=False)
+    return "\n".join(lines) + "\n" + body
+
+
+def _write_text(path: Path, text: str) -> None:
+    """Write through a temporary file and rename: a reader never sees half a config."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+# --- plots and summary --------------------------------------------------------------------------
+
+
+def save_plots(study: optuna.Study, folder: Path) -> dict[str, str]:
+    """Optuna's matplotlib plots as PNG files; a plot that cannot be drawn yet (e.g. importances
+    from fewer than two completed trials) is skipped with its reason."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from optuna.visualization import matplotlib as plots
+
+    folder.mkdir(parents=True, exist_ok=True)
+    done: dict[str, str] = {}
+    for name in PLOTS:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                ax = getattr(plots, f"plot_{name}")(study)
+            fig = ax.figure
+            fig.savefig(folder / f"{name}.png", dpi=110, bbox_inches="tight")
+            plt.close(fig)
+            done[name] = f"plots/{name}.png"
+        except Exception as e:
+            plt.close("all")
+            done[name] = f"skipped: {type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
+    return done
+
+
+def importances(study: optuna.Study) -> dict[str, float] | str:
+    """Optuna's default (PED-ANOVA) parameter importances over the completed trials."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return {
+                k: round(v, 4) for k, v in optuna.importance.get_param_importances(study).items()
+            }
+    except Exception as e:
+        return f"not available: {type(e).__name__}: {e}"
+
+
+def _summary(
+    cfg: TuneConfig,
+    study: optuna.Study,
+    results: list[dict[str, Any]],
+    exported: dict[str, Any],
+    plots: dict[str, str],
+    seconds: float,
+) -> dict[str, Any]:
+    trials = study.get_trials(deepcopy=False)
+    real = counted(study)
+
+    def n(state: TrialState) -> int:
+        return sum(t.state == state for t in real)
+
+    durations = [t.duration.total_seconds() for t in real if t.duration is not None]
+    best = top_trials(cfg, study, 1)
+    p = provenance()
+    r = cfg.reevaluate
+    sense = "minimised" if cfg.direction == "minimize" else "maximised"
+    return {
+        "study": study.study_name,
+        "agent": cfg.train.agent.name,
+        "env": cfg.world,
+        "storage": storage_text(cfg.storage, cfg.out),
+        "out": str(cfg.out),
+        "objective": (
+            f"mean over episodes 1..{cfg.train.episodes} of the median over the tuning seeds of "
+            f"best-so-far steps (Figure 2); {sense}"
+        ),
+        "tuning_seeds": cfg.seeds,
+        "episodes": cfg.train.episodes,
+        "fresh_seeds": cfg.fresh_seeds,
+        "space": cfg.space.source,
+        "fixed": cfg.fixed,
+        "sampler": f"TPE, {cfg.sampler.startup_trials} random start-up trials",
+        "pruner": (
+            f"median: after {cfg.pruner.startup_trials} completed trials, from episode "
+            f"{cfg.pruner.warmup_episodes}, reports every {cfg.report_every} episodes"
+            if cfg.pruner.name == "median"
+            else "none"
+        ),
+        "trials": {
+            "budget": cfg.trials,
+            "complete": n(TrialState.COMPLETE),
+            "pruned": n(TrialState.PRUNED),
+            "failed": n(TrialState.FAIL),
+            "running": n(TrialState.RUNNING),
+            "void": sum(VOID in t.user_attrs for t in trials),  # interrupted or over the budget
+            "queued": sum(t.state == TrialState.WAITING for t in trials),
+            "with_diverged_seeds": sum(bool(t.user_attrs.get("diverged_seeds")) for t in real),
+        },
+        "wall_time_s": {"session": round(seconds, 1), "trials": round(sum(durations), 1)},
+        "best_trial": (
+            {"number": best[0].number, "score": best[0].value, "params": best[0].params}
+            if best
+            else None
+        ),
+        "reevaluated": [
+            {k: v for k, v in res.items() if k not in ("fresh_seeds", "params")} for res in results
+        ],
+        "reevaluate": f"top {r.top} trials on seeds {r.seed}-{r.seed + r.population - 1}",
+        "exported": exported,
+        "importances": importances(study),
+        "failures": {
+            str(t.number): t.user_attrs.get("error", t.user_attrs.get(VOID, "?"))
+            for t in trials
+            if t.state == TrialState.FAIL
+        },
+        "plots": plots,
+        "versions": p["versions"],
+        "git_commit": p["git_commit"],
+    }

@@ -1,0 +1,358 @@
+"""``nfac-tune`` on real storages (SQLite, a journal shared by worker processes, a PostgreSQL
+server), with real (tiny) population runs: scores, pruning, failures, budget, resume, export."""
+
+import contextlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import uuid
+import warnings
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import optuna
+import pandas as pd
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir, initialize_config_module
+from omegaconf import OmegaConf
+from optuna.trial import TrialState
+
+from nfac.config import from_dict
+from nfac.search_space import SpaceError, load_space, parse_space
+from nfac.tune import (
+    VOID,
+    TuneError,
+    counted,
+    fail_interrupted,
+    open_study,
+    run_worker,
+    score,
+    tune,
+    tune_config,
+    with_agent,
+)
+
+TUNE = [sys.executable, "-c", "from nfac.tune import main; main()"]
+# CACLA on Cartpole is the cheap pair. alpha_critic 1e6 makes every critic blow up in episode 2;
+# gamma 1.5 is outside the space (enqueued by hand) and invalid: the trial fails.
+SPACE = {
+    "gamma": {"type": "float", "low": 0.9, "high": 0.999},
+    "alpha_critic": {"type": "float", "low": 1.0e-3, "high": 1.0e6, "log": True},
+    "variance": {"type": "categorical", "choices": [False, True]},
+}
+GOOD = {"gamma": 0.99, "alpha_critic": 0.01, "variance": False}
+DIVERGES = {**GOOD, "alpha_critic": 1.0e6}
+INVALID = {**GOOD, "gamma": 1.5}
+
+
+@pytest.fixture(autouse=True)
+def _quiet():
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # overflow in the diverging critic, Optuna's notes
+        yield
+
+
+def config(tmp_path: Path, *overrides: str, space: dict | None = SPACE, name: str = "t"):
+    """A study config composed as the CLI does (conf/tune.yaml), with tiny settings."""
+    path = tmp_path / "space.yaml"
+    path.write_text(yaml.safe_dump(space))
+    args = [
+        "agent=cacla",
+        "env=cartpole",
+        f"study={name}",
+        f"space={path}",
+        f"out={tmp_path / 'tune'}",
+        f"export={tmp_path / 'conf' / 'tuned' / 'cacla-cartpole.yaml'}",
+        "population=2",
+        "episodes=6",
+        "report_every=2",
+        "trials=5",
+        "pruner.startup_trials=2",
+        "pruner.warmup_episodes=0",
+        "reevaluate.top=2",
+        "reevaluate.population=2",
+        "progress=false",
+        *overrides,
+    ]
+    with initialize_config_module("conf", version_base="1.3"):
+        plain = OmegaConf.to_container(compose("tune", overrides=args), resolve=True)
+    fixed = [a.split("=")[0].removeprefix("agent.") for a in overrides if a.startswith("agent.")]
+    return tune_config(plain, fixed)
+
+
+# --- search spaces ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("agent", ["nfac", "cacla"])
+@pytest.mark.parametrize("world", ["acrobot", "cartpole"])
+def test_shipped_spaces_cover_the_papers_meta_parameters(agent, world):
+    names = {p.name for p in load_space(f"{agent}-{world}").params}
+    assert {"gamma", "decision_each", "critic_hidden"} <= names
+    assert ("sigma" in names) == (world == "cartpole")
+    if agent == "nfac":
+        assert {
+            "actor_on_nonpositive",
+            "critic_from_scratch",
+            "actor_epochs",
+            "critic_epochs",
+        } <= names
+        assert {"actor_tolerance", "critic_tolerance"} <= names
+    else:
+        assert {"alpha_actor", "alpha_critic", "variance"} <= names
+
+
+@pytest.mark.parametrize(
+    "spec,message",
+    [
+        ({"gamma": {"type": "uniform", "low": 0.9, "high": 0.99}}, "unknown type 'uniform'"),
+        ({"gamma": {"type": "float", "low": 0.99, "high": 0.9}}, "low (0.99) must be below high"),
+        ({"gamma": {"type": "float", "low": 0.9, "high": 0.9}}, "must be below high"),
+        (
+            {"sigma": {"type": "float", "low": 0.0, "high": 1.0, "log": True}},
+            "log scale needs low > 0",
+        ),
+        (
+            {"alpha": {"type": "float", "low": 0.1, "high": 1.0}},
+            "alpha: not a tunable agent setting",
+        ),
+        ({"name": {"type": "categorical", "choices": ["nfac"]}}, "not a tunable agent setting"),
+        ({"gamma": {"type": "float", "low": 0.9, "high": 1.5}}, "invalid agent.gamma=1.5"),
+        ({"critic_hidden": {"type": "int", "low": 5, "high": 50.5}}, "high must be an integer"),
+        ({"critic_hidden": {"type": "float", "low": 5, "high": 50}}, "must be an integer"),
+        (
+            {"critic_hidden": {"type": "int", "low": 5, "high": 50, "step": 0}},
+            "step must be a positive",
+        ),
+        ({"gamma": {"type": "float", "low": 0.9, "high": 0.99, "stp": 0.01}}, "unknown key 'stp'"),
+        ({"variance": {"type": "categorical", "choices": []}}, "choices must be a non-empty list"),
+        ({"variance": {"type": "categorical", "choices": ["yes"]}}, "invalid agent.variance='yes'"),
+        ({"gamma": 0.99}, "gamma: must be a mapping"),
+        ([1, 2], "must be a non-empty mapping"),
+    ],
+)
+def test_a_malformed_space_is_a_one_line_error(spec, message):
+    with pytest.raises(SpaceError) as e:
+        parse_space(spec, "bad.yaml")
+    text = str(e.value)
+    assert "\n" not in text and message in text and text.startswith("search space bad.yaml")
+
+
+def test_nfac_tune_reports_a_malformed_space_in_one_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("gamma: {type: float, low: 0.9, high: 0.99, log: sometimes}\n")
+    proc = subprocess.run(
+        [*TUNE, f"space={bad}", f"out={tmp_path / 'out'}"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert lines[0] == f"nfac-tune: error: search space {bad}: gamma: log must be true or false"
+    assert not (tmp_path / "out" / "study.db").exists()
+    with pytest.raises(SpaceError, match="no search space 'nope' in .*; known: cacla-acrobot"):
+        load_space("nope")
+
+
+# --- the score ----------------------------------------------------------------------------------
+
+
+def frame(best: dict[int, list[int]], diverged: dict[int, int] | None = None) -> pd.DataFrame:
+    rows = []
+    for seed, values in best.items():
+        for episode, value in enumerate(values, 1):
+            stop = (diverged or {}).get(seed)
+            rows.append(
+                {"seed": seed, "episode": episode, "best": value, "diverged": stop == episode}
+            )
+    return pd.DataFrame(rows)
+
+
+def test_score_is_the_mean_of_the_median_best_so_far_and_divergence_counts_as_failure():
+    df = frame({0: [500, 300, 200], 1: [500, 500, 400], 2: [500, 400, 100]})
+    assert score(df, "acrobot", 3, [0, 1, 2]) == pytest.approx((500 + 400 + 200) / 3)
+    assert score(df, "acrobot", 2, [0, 1, 2]) == pytest.approx((500 + 400) / 2)  # a milestone
+    # seed 2 diverged in episode 2: it counts as 500 steps (not reached) from episode 3 on
+    dead = frame({0: [500, 300, 200], 1: [500, 500, 400], 2: [500, 100]}, diverged={2: 2})
+    assert score(dead, "acrobot", 3, [0, 1, 2]) == pytest.approx((500 + 300 + 400) / 3)
+    # Cartpole: higher is better, a diverged seed counts as 0 steps held
+    pole = frame({0: [20, 40, 500], 1: [30, 30], 2: [10, 60, 60]}, diverged={1: 2})
+    assert score(pole, "cartpole", 3, [0, 1, 2]) == pytest.approx((20 + 40 + 60) / 3)
+
+
+# --- studies on real storages -------------------------------------------------------------------
+
+
+def test_a_small_sqlite_study_prunes_records_failures_exports_and_plots(tmp_path):
+    cfg = config(tmp_path)
+    study = open_study(cfg)
+    for params in (GOOD, GOOD, DIVERGES, INVALID):
+        study.enqueue_trial(params)
+    summary = tune(cfg)
+
+    trials = optuna.load_study(study_name="t", storage=f"sqlite:///{cfg.out}/study.db").trials
+    assert [t.state for t in trials[:4]] == [
+        TrialState.COMPLETE,
+        TrialState.COMPLETE,
+        TrialState.PRUNED,  # its agents diverged: worse than the median at episode 2
+        TrialState.FAIL,
+    ]
+    assert len(trials) == 5 and trials[4].state in (TrialState.COMPLETE, TrialState.PRUNED)
+    good, twin, diverged, failed = trials[:4]
+    assert good.value == twin.value  # common random numbers: same settings, same seeds, same score
+    assert (
+        good.intermediate_values.keys() == {2, 4, 6} and good.value == good.intermediate_values[6]
+    )
+    assert good.user_attrs["final_best"] and good.user_attrs["diverged_seeds"] == []
+    assert diverged.intermediate_values.keys() == {2} and diverged.user_attrs["diverged_seeds"] == [
+        0,
+        1,
+    ]
+    assert (
+        "invalid agent.gamma=1.5" in failed.user_attrs["error"]
+        and "\n" not in failed.user_attrs["error"]
+    )
+
+    counts = summary["trials"]
+    assert (counts["budget"], counts["failed"], counts["void"], counts["running"]) == (5, 1, 0, 0)
+    assert counts["with_diverged_seeds"] >= 1
+    assert summary["tuning_seeds"] == [0, 1] and summary["fresh_seeds"] == [1000, 1001]
+    complete = sorted(
+        (t for t in trials if t.value is not None and t.state == TrialState.COMPLETE),
+        key=lambda t: -t.value,
+    )
+    assert [r["trial"] for r in summary["reevaluated"]] == [t.number for t in complete[:2]]
+    assert summary["exported"]["trial"] in [t.number for t in complete[:2]]
+    on_disk = json.loads((cfg.out / "tuning_summary.json").read_text())
+    assert on_disk["exported"]["trial"] == summary["exported"]["trial"]
+    for name in ("optimization_history", "param_importances", "parallel_coordinate"):
+        assert (cfg.out / "plots" / f"{name}.png").stat().st_size > 1000, summary["plots"]
+    assert (cfg.out / "cacla-cartpole.yaml").read_text() == Path(cfg.export).read_text()
+
+
+def test_the_exported_config_composes_to_its_trials_agent(tmp_path):
+    cfg = config(tmp_path, "agent.critic_hidden=7")  # held fixed: dropped from the space
+    assert "critic_hidden" not in {p.name for p in cfg.space.params}
+    study = open_study(cfg)
+    study.enqueue_trial({"gamma": 0.95, "alpha_critic": 0.0123456789, "variance": True})
+    cfg.trials, cfg.reevaluate.top = 1, 1
+    summary = tune(cfg)
+    trial = study.trials[summary["exported"]["trial"]]
+
+    text = Path(cfg.export).read_text()
+    assert "study 't'" in text and "trial 0" in text and "optuna 5" in text and "git " in text
+    assert "held fixed during the study: critic_hidden" in text
+    # Hydra composes the tuned file over agent/cacla.yaml in a copy of the conf package
+    conf = tmp_path / "conf"
+    shutil.copytree(Path(str(resources.files("conf"))), conf, dirs_exist_ok=True)
+    for other in (conf / "tuned").glob("*.yaml"):
+        if other != Path(cfg.export):
+            other.unlink()
+    with initialize_config_dir(str(conf), version_base="1.3"):
+        composed = compose("train", overrides=["agent=cacla", "env=cartpole"])
+    train = from_dict(OmegaConf.to_container(composed, resolve=True))
+    assert train.agent == with_agent(cfg.train, trial.params).agent
+    assert train.agent.critic_hidden == 7 and train.agent.alpha_critic == 0.0123456789
+    assert train.agent.variance is True
+
+
+def test_a_rerun_resumes_the_study_and_a_changed_one_is_refused(tmp_path):
+    cfg = config(tmp_path, "trials=3", "reevaluate.top=1")
+    tune(cfg)
+    storage = f"sqlite:///{cfg.out}/study.db"
+    before = optuna.load_study(study_name="t", storage=storage)
+    first = [(t.number, t.params, t.state, t.value) for t in before.trials]
+    reevaluated = before.user_attrs["reevaluated"]
+
+    tune(config(tmp_path, "trials=5", "reevaluate.top=1"))
+    after = optuna.load_study(study_name="t", storage=storage)
+    assert len(after.trials) == 5
+    assert [(t.number, t.params, t.state, t.value) for t in after.trials[:3]] == first
+    if after.best_trial.number < 3:  # the same winner: its fresh-seed run is not redone
+        assert after.user_attrs["reevaluated"] == reevaluated
+
+    with pytest.raises(TuneError, match=r"was made with episodes=6 \(this run: 8\)"):
+        tune(config(tmp_path, "trials=6", "episodes=8"))
+
+
+def test_interrupted_trials_are_void_and_retried_first(tmp_path):
+    cfg = config(tmp_path)
+    study = open_study(cfg)
+    trial = study.ask()
+    cfg.space.suggest(trial)
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    trial.set_user_attr("host", os.uname().nodename)
+    trial.set_user_attr("pid", gone.pid)
+    assert fail_interrupted(study) == 1
+    frozen = study.trials
+    assert frozen[0].state == TrialState.FAIL and VOID in frozen[0].user_attrs
+    assert frozen[1].state == TrialState.WAITING
+    assert counted(study) == []  # the void trial does not use the budget; the retry will
+    retry = study.ask()  # the next trial any worker takes
+    assert cfg.space.suggest(retry) == frozen[0].params and retry.number == 1
+
+
+def test_a_worker_never_exceeds_the_budget(tmp_path):
+    cfg = config(tmp_path, "trials=2")
+    study = open_study(cfg)
+    other = study.ask()  # another worker's running trial counts
+    cfg.space.suggest(other)
+    assert run_worker(cfg) == 1
+    assert run_worker(cfg) == 0
+    assert len(study.trials) == 2
+
+
+def _two_workers(tmp_path, storage: str, name: str = "t"):
+    cfg = config(
+        tmp_path,
+        "workers=2",
+        f"storage={storage}",
+        "trials=4",
+        "episodes=12",
+        "reevaluate.top=1",
+        name=name,
+    )
+    summary = tune(cfg)
+    study = optuna.load_study(study_name=name, storage=_storage(cfg))
+    assert len(study.trials) == 4 and summary["trials"]["budget"] == 4
+    assert all(t.state in (TrialState.COMPLETE, TrialState.PRUNED) for t in study.trials)
+    assert {t.user_attrs["worker"] for t in study.trials} == {0, 1}  # both took part
+    assert len({t.user_attrs["pid"] for t in study.trials}) == 2
+    return study
+
+
+def _storage(cfg):
+    from nfac.tune import open_storage
+
+    return open_storage(cfg.storage, cfg.out)
+
+
+def test_two_worker_processes_share_a_journal_study(tmp_path):
+    _two_workers(tmp_path, "journal")
+    assert (tmp_path / "tune" / "journal.log").is_file()
+
+
+POSTGRES = os.environ.get("NFAC_TEST_POSTGRES_URL")
+
+
+@pytest.mark.skipif(
+    not POSTGRES,
+    reason="no PostgreSQL server: NFAC_TEST_POSTGRES_URL is not set (.ci/run installs and starts "
+    "one where it runs as root with apt-get, and sets it)",
+)
+def test_two_worker_processes_share_a_study_on_a_postgresql_server(tmp_path):
+    name = f"test-{uuid.uuid4().hex[:8]}"
+    try:
+        study = _two_workers(tmp_path, POSTGRES, name=name)
+        assert np.isfinite([t.value for t in study.trials if t.value is not None]).all()
+    finally:
+        with contextlib.suppress(KeyError):  # the server keeps no test studies
+            optuna.delete_study(
+                study_name=name, storage=_storage(config(tmp_path, f"storage={POSTGRES}"))
+            )
