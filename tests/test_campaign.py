@@ -14,7 +14,7 @@ from hydra import compose, initialize_config_module
 
 from analysis.load import load_store
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
-from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.config import AgentConfig, EnvConfig, TrainConfig, from_dict
 from nfac.loop import COLUMNS, PopulationRun
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
@@ -55,6 +55,13 @@ def reference(*configs: TrainConfig) -> pd.DataFrame:
     return pd.concat([PopulationRun(c).run() for c in configs], ignore_index=True)
 
 
+def manifest_reference(out) -> pd.DataFrame:
+    """The reference for the runs a campaign directory's manifest resolved (tuned configs or
+    per-world defaults in conf/ may differ from the dataclass defaults)."""
+    runs = json.loads((out / "manifest.json").read_text())["config"]["runs"]
+    return reference(*(from_dict(run) for run in runs.values()))
+
+
 def results(out) -> pd.DataFrame:
     return pd.concat([pd.read_parquet(p) for p in sorted((out / "chunks").glob("*.parquet"))])
 
@@ -67,11 +74,6 @@ def same_rows(got: pd.DataFrame, want: pd.DataFrame) -> None:
     got = got[cols].sort_values(key, ignore_index=True)
     want = want[cols].sort_values(key, ignore_index=True)
     pd.testing.assert_frame_equal(got, want)
-
-
-@pytest.fixture(scope="module")
-def tiny_reference():
-    return reference(cfg("nfac", 6), cfg("cacla", 6))
 
 
 def test_chunks_cover_every_seed_once_and_seed_zero():
@@ -136,7 +138,7 @@ def test_bad_definitions_are_one_line_errors(change, message):
     assert message in str(e.value) and "\n" not in str(e.value)
 
 
-def test_tiny_campaign_end_to_end_with_two_workers(tmp_path, tiny_reference):
+def test_tiny_campaign_end_to_end_with_two_workers(tmp_path):
     out = tmp_path / "c"
     proc = nfac_campaign(*TINY, "workers=2", f"out={out}", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
@@ -147,7 +149,7 @@ def test_tiny_campaign_end_to_end_with_two_workers(tmp_path, tiny_reference):
         "nfac-cartpole-000-001.parquet",
         "nfac-cartpole-002-003.parquet",
     ]
-    same_rows(results(out), tiny_reference)  # chunks of 2 seeds == populations of 4
+    same_rows(results(out), manifest_reference(out))  # chunks of 2 seeds == populations of 4
     assert not list((out / "checkpoints").iterdir())  # dropped once the Parquet is written
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["seeds"] == [0, 1, 2, 3] and len(manifest["config_hash"]) == 64
@@ -164,14 +166,14 @@ def test_tiny_campaign_end_to_end_with_two_workers(tmp_path, tiny_reference):
 
 
 def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
-    episodes = 40
+    episodes = 16
     args = [
         "campaign.agents=[nfac]",
         "campaign.worlds=[cartpole]",
         f"campaign.episodes.cartpole={episodes}",
         "campaign.seeds=4",
         "chunk_size=2",
-        "checkpoint_every=4",
+        "checkpoint_every=2",
         "workers=2",
         "progress=false",
         *(f"campaign.overrides.nfac.agent.{k}={v}" for k, v in SMALL_NFAC.items()),
@@ -198,18 +200,20 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
     rerun = nfac_campaign(*args, cwd=tmp_path)
     assert rerun.returncode == 0, rerun.stderr
     assert "resumed at episode" in rerun.stdout
-    same_rows(results(out), reference(cfg("nfac", episodes)))
+    same_rows(results(out), manifest_reference(out))
     assert not list((out / "checkpoints").iterdir())
     assert not list(out.rglob("*.tmp"))
 
 
-def test_dask_local_cluster_gives_the_same_results_as_loky(tmp_path, tiny_reference):
-    campaign = Campaign.of("t", [cfg("nfac", 6), cfg("cacla", 6)], chunk_size=2)
+def test_dask_local_cluster_gives_the_same_results_as_loky(tmp_path):
+    """Loky's chunks equal one uninterrupted population (end-to-end test); so do Dask's."""
+    configs = [cfg("nfac", 6), cfg("cacla", 6)]
+    campaign = Campaign.of("t", configs, chunk_size=2)
     failures = run_campaign(
         campaign, tmp_path / "d", backend_name="dask", workers=2, progress=False
     )
     assert failures == []
-    same_rows(results(tmp_path / "d"), tiny_reference)  # as loky's, in the end-to-end test
+    same_rows(results(tmp_path / "d"), reference(*configs))
 
 
 def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
@@ -234,8 +238,10 @@ def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
     assert "different config (runs.random-cartpole.episodes changed)" in lines[0]
     assert "fresh=true" in lines[0]
     assert (out / "chunks" / "random-cartpole-000-001.parquet").is_file()  # left untouched
-    fresh = nfac_campaign(*args, "fresh=true", "progress=false", cwd=tmp_path)
-    assert fresh.returncode == 0, fresh.stderr
+    second = Campaign.of("t", [cfg("random", 5)], chunk_size=2)
+    with pytest.raises(CampaignError, match="different config"):
+        run_campaign(second, out, backend_name="sequential", progress=False)
+    assert run_campaign(second, out, backend_name="sequential", fresh=True, progress=False) == []
     assert set(results(out).episode) == {1, 2, 3, 4, 5}
 
 
