@@ -57,9 +57,9 @@ class MLP:
         passes over the hidden activations (the algebra is on the small weight tensors).
         """
         w1, b1, w2, b2 = w
-        s = torch.baddbmm(b1, x, w1).sigmoid_()
+        s = torch.bmm(x, w1).add_(b1).sigmoid_()
         w2x2 = w2 * 2
-        y = torch.baddbmm(b2 - w2.sum(dim=1, keepdim=True), s, w2x2)
+        y = torch.bmm(s, w2x2).add_(b2 - w2.sum(dim=1, keepdim=True))
         if self.squash_output:
             y = y.tanh_()
         return y, (x, s, y, w2x2)
@@ -70,13 +70,14 @@ class MLP:
         x, s, y, w2x2 = cache
         g_w1, g_b1, g_w2, g_b2 = grad
         g_z2 = grad_y * (1 - y * y) if self.squash_output else grad_y
-        torch.sum(g_z2, dim=1, keepdim=True, out=g_b2)
-        # dL/dW2 = h^T g = 2 s^T g - sum(g)
-        torch.baddbmm(g_b2, s.transpose(1, 2), g_z2, beta=-1, alpha=2, out=g_w2)
+        # (results are copied into the flat buffer's views: bmm's out= on a strided view falls
+        # back to one matmul per agent, several times slower)
+        g_b2.copy_(g_z2.sum(dim=1, keepdim=True))
+        g_w2.copy_(torch.bmm(s.transpose(1, 2), g_z2).mul_(2).sub_(g_b2))  # h^T g = 2 s^T g - sum g
         # dL/dz = dL/ds * s (1 - s), with dL/ds = g (2 W2)^T
         g_z1 = torch.bmm(g_z2, w2x2.transpose(1, 2)).mul_(torch.addcmul(s, s, s, value=-1))
-        torch.bmm(x.transpose(1, 2), g_z1, out=g_w1)
-        torch.sum(g_z1, dim=1, keepdim=True, out=g_b1)
+        g_w1.copy_(torch.bmm(x.transpose(1, 2), g_z1))
+        g_b1.copy_(g_z1.sum(dim=1, keepdim=True))
 
     def output(self, theta: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
         """Outputs for parameters ``theta [n, D]`` (a one-off evaluation)."""
