@@ -8,7 +8,6 @@ defaults:
   - _self_
 
 out: runs/${campaign.name}  # the campaign directory: manifest.json, chunks/*.parquet
-chunk_size: 25  # seeds per population (one worker job); fixed for a campaign directory
 checkpoint_every: 50  # episodes between checkpoints of a running chunk
 fresh: false  # true: delete the directory's results and start the campaign again
 backend: loky  # loky (local processes) | dask | ray | sequential (in this process)

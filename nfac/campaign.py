@@ -40,14 +40,22 @@ from tqdm.contrib.logging import logging_redirect_tqdm
 from nfac.cli import fail, preflight
 from nfac.config import AGENTS, WORLDS, ConfigError, TrainConfig, from_dict
 from nfac.results import config_hash, manifest, provenance, write_json
-from nfac.workers import Chunk, ChunkResult, paths, run_chunk
+from nfac.workers import Chunk, ChunkResult, paths, run_chunk, seed_text
 
 log = logging.getLogger("nfac.campaign")
 
 BACKENDS = ("loky", "dask", "ray", "sequential")
-# Rough relative cost of an agent-episode, to start the expensive chunks first (so the cheap
-# ones fill the gaps at the end); NFAC's Rprop fits dominate.
-COST = {"nfac": 100.0, "cacla": 5.0, "random": 1.0}
+# Rough relative cost of an agent-episode (benchmarks/bench_campaign.py, early episodes), to start
+# the expensive chunks first so that the cheap ones fill the gaps at the end. NFAC's Rprop fits on
+# Cartpole's large values dominate; Acrobot's episodes are 500 steps from the start.
+COST = {
+    "nfac-cartpole": 50.0,
+    "nfac-acrobot": 8.0,
+    "cacla-acrobot": 8.0,
+    "cacla-cartpole": 2.0,
+    "random-acrobot": 1.5,
+    "random-cartpole": 0.5,
+}
 
 
 class CampaignError(ValueError):
@@ -97,23 +105,24 @@ def _seeds(run: dict) -> list[int]:
     return list(range(run["seed"], run["seed"] + run["population"]))
 
 
-def define(spec: dict[str, Any], chunk_size: int = 25) -> Campaign:
+def define(spec: dict[str, Any]) -> Campaign:
     """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict).
 
     Each run's config: the agent's defaults, then per-world defaults, then tuned configs (all via
     Hydra's config groups, as ``nfac-train`` composes them), then the definition's
     ``overrides`` for the agent, then for ``<agent>-<world>``."""
-    known = ("name", "seed", "seeds", "agents", "worlds", "episodes", "overrides")
+    known = ("name", "seed", "seeds", "agents", "worlds", "episodes", "chunk_size", "overrides")
     unknown = sorted(set(spec) - set(known))
     if unknown:
         raise CampaignError(f"unknown campaign setting {unknown[0]}; known: {', '.join(known)}")
     name, seed, seeds = spec.get("name"), spec.get("seed", 0), spec.get("seeds")
     agents, worlds = list(spec.get("agents") or []), list(spec.get("worlds") or [])
     episodes, overrides = dict(spec.get("episodes") or {}), dict(spec.get("overrides") or {})
+    chunk_size = spec.get("chunk_size", 25)
     _require(isinstance(name, str) and name.strip() != "", "campaign.name", name, "a name")
     _require(_is_int(seed) and seed >= 0, "campaign.seed", seed, "an integer >= 0")
     _require(_is_int(seeds) and seeds >= 1, "campaign.seeds", seeds, "an integer >= 1")
-    _require(_is_int(chunk_size) and chunk_size >= 1, "chunk_size", chunk_size, "an integer >= 1")
+    _require(_is_int(chunk_size) and chunk_size >= 1, "campaign.chunk_size", chunk_size, ">= 1")
     _require(bool(agents), "campaign.agents", agents, f"a list of {', '.join(AGENTS)}")
     _require(bool(worlds), "campaign.worlds", worlds, f"a list of {', '.join(WORLDS)}")
     for agent in agents:
@@ -189,7 +198,7 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
     path = out / "manifest.json"
     config = campaign.config()
     if fresh:
-        for sub in ("chunks", "checkpoints"):
+        for sub in ("chunks", "checkpoints", "errors"):
             shutil.rmtree(out / sub, ignore_errors=True)
         path.unlink(missing_ok=True)
     for sub in ("chunks", "checkpoints"):  # temporaries of writes that a kill interrupted
@@ -308,6 +317,7 @@ def run_campaign(
     if not _is_int(checkpoint_every) or checkpoint_every < 1:
         raise CampaignError(f"invalid checkpoint_every={checkpoint_every!r}: must be >= 1")
     _check_backend(backend_name, workers)  # before touching the directory
+    started = time.perf_counter()
     out = Path(out).resolve()  # workers may start elsewhere
     chunks = campaign.chunks()
     with claimed(out), backend(backend_name, workers, scheduler_address) as where:
@@ -335,14 +345,15 @@ def run_campaign(
             where,
             out,
         )
-        todo.sort(key=lambda c: -COST[c.config["agent"]["name"]] * c.agent_episodes)
+        todo.sort(key=lambda c: -COST.get(c.run, 1.0) * c.agent_episodes)
         with _Bar(out, chunks, todo, progress) as bar:
             parent = os.getpid() if backend_name == "loky" else None  # workers are children
             failures = _execute(todo, out, checkpoint_every, parent, bar)
+    minutes = (time.perf_counter() - started) / 60
     if failures:
         log.error("%d of %d chunks failed; rerun to retry them", len(failures), len(chunks))
     else:
-        log.info("campaign %s complete: %s (nfac-report %s)", campaign.name, out, out)
+        log.info("campaign %s complete in %.1f min: nfac-report %s", campaign.name, minutes, out)
     return failures
 
 
@@ -351,7 +362,7 @@ def _execute(
 ) -> list[ChunkResult]:
     jobs = (joblib.delayed(run_chunk)(c, str(out), every, parent) for c in todo)
     failures = []
-    for i, r in enumerate(joblib.Parallel(return_as="generator_unordered")(jobs), 1):
+    for i, r in enumerate(_results(jobs), 1):
         chunk = next(c for c in todo if c.name == r.name)
         if r.ok and not paths(out, r.name)[0].is_file():
             r.error = f"its results are not in {out}/chunks: workers must share that directory"
@@ -367,7 +378,7 @@ def _execute(
                 i,
                 len(todo),
                 r.name,
-                chunk.seed_text,
+                seed_text(chunk.seeds),
                 resumed,
                 r.agent_episodes,
                 r.seconds,
@@ -382,10 +393,25 @@ def _execute(
                 trace.parent.mkdir(exist_ok=True)
                 trace.write_text(r.details)
                 r.error += f" (traceback in {trace})"
-            log.error("[%d/%d] %s (%s) failed: %s", i, len(todo), r.name, chunk.seed_text, r.error)
+            log.error(
+                "[%d/%d] %s (%s) failed: %s", i, len(todo), r.name, seed_text(chunk.seeds), r.error
+            )
             failures.append(r)
         bar.finished(chunk, r.ok)
     return failures
+
+
+def _results(jobs) -> Iterator[ChunkResult]:
+    """Chunk results as they come. Jobs catch their own errors; what reaches here is a worker
+    that died (killed, out of memory) or a lost cluster, which stops the campaign."""
+    try:
+        yield from joblib.Parallel(return_as="generator_unordered")(jobs)
+    except Exception as e:
+        message = " ".join(str(e).split())[:300]
+        raise CampaignError(
+            f"a worker was lost ({type(e).__name__}: {message}); finished chunks and checkpoints "
+            "are kept: rerun the same command to resume"
+        ) from None
 
 
 class _Bar:
@@ -460,10 +486,9 @@ class _Bar:
 @hydra.main(version_base="1.3", config_path="pkg://conf", config_name="campaign")
 def _main(cfg: DictConfig) -> None:
     prog = "nfac-campaign"
-    started = time.perf_counter()
     try:
         spec = OmegaConf.to_container(cfg.campaign, resolve=True)
-        campaign = define(spec, cfg.chunk_size)
+        campaign = define(spec)
         failures = run_campaign(
             campaign,
             cfg.out,
@@ -477,14 +502,14 @@ def _main(cfg: DictConfig) -> None:
     except (CampaignError, ConfigError) as e:
         fail(prog, str(e))
         return
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; rerun the same command to resume", file=sys.stderr)
+        sys.exit(130)
     if failures:
         print(f"{prog}: {len(failures)} chunk(s) failed:", file=sys.stderr)
         for r in failures:
-            lo, hi = r.seeds[0], r.seeds[-1]
-            print(f"  {r.name} (seeds {lo}-{hi}): {r.error}", file=sys.stderr)
+            print(f"  {r.name} ({seed_text(r.seeds)}): {r.error}", file=sys.stderr)
         sys.exit(1)
-    minutes = (time.perf_counter() - started) / 60
-    print(f"{prog}: {campaign.name} complete in {minutes:.1f} min; results in {cfg.out}")
 
 
 def main() -> None:

@@ -34,13 +34,12 @@ class Chunk:
     seeds: tuple[int, ...]
 
     @property
-    def agent_episodes(self) -> int:
-        return len(self.seeds) * self.config["episodes"]
+    def run(self) -> str:
+        return f"{self.config['agent']['name']}-{self.config['env']['name']}"
 
     @property
-    def seed_text(self) -> str:
-        lo, hi = self.seeds[0], self.seeds[-1]
-        return f"seed {lo}" if lo == hi else f"seeds {lo}-{hi}"
+    def agent_episodes(self) -> int:
+        return len(self.seeds) * self.config["episodes"]
 
 
 @dataclass
@@ -61,6 +60,11 @@ class ChunkResult:
     @property
     def ok(self) -> bool:
         return self.error is None
+
+
+def seed_text(seeds: tuple[int, ...]) -> str:
+    lo, hi = seeds[0], seeds[-1]
+    return f"seed {lo}" if lo == hi else f"seeds {lo}-{hi}"
 
 
 def paths(root: Path, name: str) -> tuple[Path, Path, Path]:

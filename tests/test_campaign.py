@@ -26,7 +26,7 @@ TINY = [
     "campaign.worlds=[cartpole]",
     "campaign.episodes.cartpole=6",
     "campaign.seeds=4",
-    "chunk_size=2",
+    "campaign.chunk_size=2",
     "progress=false",
     *(f"campaign.overrides.nfac.agent.{k}={v}" for k, v in SMALL_NFAC.items()),
 ]
@@ -98,8 +98,8 @@ def test_definition_composes_defaults_and_overrides():
             "worlds": ["acrobot", "cartpole"],
             "episodes": {"acrobot": 5, "cartpole": 7},
             "overrides": {"nfac": {"agent": {"critic_epochs": 9}}, "nfac-acrobot": {"seed": 4}},
-        },
-        chunk_size=2,
+            "chunk_size": 2,
+        }
     )
     runs = campaign.runs
     assert set(runs) == {"nfac-acrobot", "nfac-cartpole", "cacla-acrobot", "cacla-cartpole"}
@@ -172,7 +172,7 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
         "campaign.worlds=[cartpole]",
         f"campaign.episodes.cartpole={episodes}",
         "campaign.seeds=4",
-        "chunk_size=2",
+        "campaign.chunk_size=2",
         "checkpoint_every=2",
         "workers=2",
         "progress=false",
@@ -227,7 +227,7 @@ def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
         "campaign.worlds=[cartpole]",
         "campaign.episodes.cartpole=5",
         "campaign.seeds=4",
-        "chunk_size=2",
+        "campaign.chunk_size=2",
         "backend=sequential",
         f"out={out}",
     ]
@@ -254,7 +254,7 @@ def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
         "campaign.worlds=[cartpole]",
         "campaign.episodes.cartpole=4",
         "campaign.seeds=6",
-        "chunk_size=2",
+        "campaign.chunk_size=2",
         "checkpoint_every=2",
         "backend=sequential",
         "progress=false",

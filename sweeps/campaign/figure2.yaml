@@ -8,4 +8,5 @@ worlds: [acrobot, cartpole]
 episodes:  # learning episodes per run, per world (the paper's figure axes)
   acrobot: 1000
   cartpole: 3000
+chunk_size: 25  # seeds per population chunk (one worker job); fixed once a campaign starts
 overrides: {}  # agent or <agent>-<world>: settings merged over the composed config

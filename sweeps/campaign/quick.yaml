@@ -10,6 +10,7 @@ worlds: [acrobot, cartpole]
 episodes:
   acrobot: 200
   cartpole: 400
+chunk_size: 4  # seeds per population chunk (one worker job); fixed once a campaign starts
 overrides:
   nfac:
     agent:

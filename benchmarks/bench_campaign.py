@@ -1,0 +1,125 @@
+"""Campaign scaling, and the projected wall time of a full campaign (Figure 2) on this machine.
+
+Run: python benchmarks/bench_campaign.py [--campaign figure2] [--budget 30] [--workers 2]
+
+1. Scaling: one small campaign (NFAC on Acrobot with the quick campaign's fit caps, 4 chunks of 2
+   seeds, 3 episodes) run with 1 and with 2 loky workers; wall times (worker start-up included)
+   and their ratio.
+2. Throughput and projection: each (agent, world) of the campaign, with its resolved config
+   (tuned or default meta-parameters) as one population of the campaign's chunk size, in this
+   process on one torch thread, trained episode by episode for about ``--budget`` seconds. From
+   agent-episodes/s and agent-steps/s it projects the campaign's CPU time and wall time on
+   ``--workers`` cores. Early episodes are not typical of a whole run (Cartpole episodes grow
+   from ~20 to 500 steps as agents learn; Acrobot episodes shrink from 500 once the goal is
+   found), so two projections are printed: at the measured episode lengths, and at 500 steps
+   per episode (cost scaled per agent-step: an estimate, not a bound, for NFAC's fits).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+
+from hydra import compose, initialize_config_module
+from omegaconf import OmegaConf
+
+from nfac.campaign import Campaign, define, run_campaign
+from nfac.config import from_dict
+from nfac.loop import PopulationRun
+from nfac.workers import limit_threads
+
+MAX_STEPS = 500
+
+
+def definition(name: str) -> dict:
+    with initialize_config_module("conf", version_base="1.3"):
+        cfg = compose("campaign", overrides=[f"campaign={name}"])
+    return OmegaConf.to_container(cfg.campaign, resolve=True)
+
+
+def scaling() -> None:
+    spec = definition("quick")
+    spec.update(agents=["nfac"], worlds=["acrobot"], seeds=8, episodes={"acrobot": 3})
+    campaign = define({**spec, "chunk_size": 2})
+    print("1. Scaling: NFAC on Acrobot (quick caps), 8 seeds in 4 chunks of 2, 3 episodes")
+    walls = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            failures = run_campaign(campaign, out, workers=workers, progress=False)
+            walls[workers] = time.perf_counter() - start
+            assert not failures, failures
+        print(f"   {workers} worker(s): {walls[workers]:6.1f} s")
+    print(f"   ratio 1 worker / 2 workers: {walls[1] / walls[2]:.2f} (ideal 2.00)")
+
+
+def throughput(campaign: Campaign, budget: float) -> list[tuple[str, int, int, float, float]]:
+    """(run, seeds, episodes, agent-episodes/s, agent-steps/s) of each run of the campaign."""
+    rows = []
+    for key, run_cfg in campaign.runs.items():
+        cfg = from_dict(run_cfg)
+        population = min(campaign.chunk_size, cfg.population)
+        run = PopulationRun(cfg, seeds=list(range(population)))
+        start, until = time.perf_counter(), 0
+        while time.perf_counter() - start < budget and not run.finished:
+            until += 1
+            df = run.run(until=until)
+        wall = time.perf_counter() - start
+        # physics steps simulated (a failing Cartpole step counts)
+        steps = int(df.steps.sum() + (0 if cfg.env.name == "acrobot" else (~df.goal).sum()))
+        rows.append((key, cfg.population, cfg.episodes, len(df) / wall, steps / wall))
+        print(
+            f"   {key:16s} {population:3d} seeds x {until:3d} episodes in {wall:5.1f} s: "
+            f"{len(df) / wall:8.2f} agent-episodes/s, {steps / wall:9.0f} agent-steps/s, "
+            f"{steps / len(df):5.0f} steps/episode"
+        )
+    return rows
+
+
+def project(name: str, budget: float, workers: int) -> None:
+    campaign = define(definition(name))
+    chunk_size = campaign.chunk_size
+    print(
+        f"2. Throughput of each run of the {name!r} campaign (populations of {chunk_size}, "
+        f"one thread, ~{budget:.0f} s each)"
+    )
+    rows = throughput(campaign, budget)
+    print(f"   projected CPU time of {name!r} (runs x episodes / rate):")
+    measured = at_limit = 0.0
+    for key, seeds, episodes, per_episode, per_step in rows:
+        a = seeds * episodes / per_episode
+        b = seeds * episodes * MAX_STEPS / per_step
+        measured, at_limit = measured + a, at_limit + b
+        print(
+            f"   {key:16s} {seeds} x {episodes}: {hours(a)} at the measured episode lengths, "
+            f"{hours(b)} at 500 steps/episode"
+        )
+    print(
+        f"   campaign wall time on {workers} workers: {hours(measured / workers)} (measured "
+        f"lengths) .. {hours(at_limit / workers)} (500 steps/episode)"
+    )
+
+
+def hours(seconds: float) -> str:
+    return f"{seconds / 3600:7.1f} h" if seconds >= 3600 else f"{seconds / 60:7.1f} min"
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--campaign", default="figure2")
+    p.add_argument("--budget", type=float, default=30.0, help="seconds per (agent, world)")
+    p.add_argument("--workers", type=int, default=os.cpu_count())
+    p.add_argument("--skip-scaling", action="store_true")
+    args = p.parse_args()
+    limit_threads()
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
+    if not args.skip_scaling:
+        scaling()
+    project(args.campaign, args.budget, args.workers)
+    print(f"load average {os.getloadavg()[0]:.2f} at the end (other work shares the cores)")
+
+
+if __name__ == "__main__":
+    main()
