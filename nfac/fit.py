@@ -9,7 +9,9 @@ batch costs the sum of its agents' epochs rather than P times the slowest. Losse
 The fitting agents' rows (data, parameters, Rprop state) are gathered into compact working sets
 that are reused epoch after epoch and written back only when their membership changes. Agents are
 grouped by dataset length (powers of two), so a short episode is never padded to a long one's
-length: an agent costs at most twice its own data.
+length: an agent costs at most twice its own data. A class with more agents than fit in the
+cache is split into chunks (about ``CHUNK_ELEMENTS`` hidden activations each): past that size an
+epoch is bound by memory traffic, not arithmetic.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from nfac.rprop import RpropState, irprop_minus
 SATURATION = 17.0  # FANN's value for the tanh error of a saturated difference
 NONE = np.zeros(0, dtype=np.int64)
 MIN_WIDTH = 16
+CHUNK_ELEMENTS = 1 << 17  # hidden activations per batched epoch: ~1 MB of float64 per tensor
 
 
 def width_class(length: np.ndarray) -> np.ndarray:
@@ -91,7 +94,7 @@ class Fitting:
         self.mse = np.full(n, np.nan)
         self.calm = np.zeros(n, dtype=np.int64)
         self._empty = NONE  # started with nothing to fit: done with 0 epochs at the next epoch
-        self._work: dict[int, _WorkingSet] = {}  # by width class
+        self._work: dict[tuple[int, int], _WorkingSet] = {}  # by (width class, chunk start)
         self._theta: torch.Tensor | None = None
 
     def __getstate__(self) -> dict:
@@ -101,11 +104,11 @@ class Fitting:
         return state
 
     def flush(self, classes=None) -> None:
-        """Write working sets back to the population's tensors (before anyone else reads)."""
-        for c in list(self._work) if classes is None else classes:
-            work = self._work.pop(int(c), None)
-            if work is not None:
-                work.write_back(self, self._theta)
+        """Write working sets (all, or those of some width classes) back to the population's
+        tensors, before anyone else reads them."""
+        wanted = None if classes is None else {int(c) for c in classes}
+        for key in [k for k in self._work if wanted is None or k[0] in wanted]:
+            self._work.pop(key).write_back(self, self._theta)
 
     def start(
         self,
@@ -145,15 +148,22 @@ class Fitting:
             self._theta = theta
             classes = width_class(self.length[active])
             for c in np.unique(classes):
-                work = self._work.get(int(c))
-                if work is None:
-                    work = self._work[int(c)] = _WorkingSet(self, theta, active[classes == c])
-                done, diverged = self._epoch(work)
-                if done.any():
-                    self.flush([c])
-                    self.active[work.idx[done]] = False
-                    ended.append(work.idx[done])
-                    bad.append(diverged[done])
+                members = active[classes == c]
+                chunk = max(1, CHUNK_ELEMENTS // (int(c) * self.net.hidden))
+                changed = False
+                for j in range(0, len(members), chunk):
+                    key = (int(c), j)
+                    work = self._work.get(key)
+                    if work is None:
+                        work = self._work[key] = _WorkingSet(self, theta, members[j : j + chunk])
+                    done, diverged = self._epoch(work)
+                    if done.any():
+                        ended.append(work.idx[done])
+                        bad.append(diverged[done])
+                        self.active[work.idx[done]] = False
+                        changed = True
+                if changed:
+                    self.flush([c])  # the class's members changed: regroup its chunks next epoch
         return np.concatenate(ended), np.concatenate(bad)
 
     def _epoch(self, w: _WorkingSet) -> tuple[np.ndarray, np.ndarray]:

@@ -101,6 +101,7 @@ class TuneConfig:
     pruner: PrunerConfig = field(default_factory=PrunerConfig)
     reevaluate: ReevaluateConfig = field(default_factory=ReevaluateConfig)
     export: str | None = "tuned"  # tuned: conf/tuned/<agent>-<world>.yaml; a .yaml path; None
+    baseline: bool = True  # the first trial runs the agent's defaults (plus the fixed settings)
     progress: bool = True
 
     def validate(self) -> TuneConfig:
@@ -319,6 +320,15 @@ def open_study(cfg: TuneConfig, worker: int = 0) -> optuna.Study:
     setup, stored = cfg.setup(), study.user_attrs.get("setup")
     if stored is None:
         study.set_user_attr("setup", setup)
+        if cfg.baseline:  # the defaults go first: a study never exports worse than them unseen
+            agent, params = cfg.train.agent, cfg.space.params
+            defaults = {p.name: getattr(agent, p.name) for p in params}
+            defaults = {  # a categorical default that is not a choice is left to the sampler
+                p.name: defaults[p.name]
+                for p in params
+                if p.kind != "categorical" or defaults[p.name] in p.choices
+            }
+            study.enqueue_trial(defaults, user_attrs={"baseline": True}, skip_if_exists=True)
     elif stored != setup:
         raise TuneError(
             f"study {cfg.study!r} in {storage_text(cfg.storage, cfg.out)} was made with "
@@ -623,12 +633,15 @@ def _closing_line(summary: dict[str, Any]) -> str:
     )
     if not best:
         return f"{head}; no trial completed"
-    exported = summary["exported"]
+    exported, base = summary["exported"], summary["baseline"]
     fresh = exported["fresh_score"]
+    notes = [f"fresh seeds {fresh:.4g}"] if fresh is not None else []
+    if base:
+        notes.append(f"the defaults {base['fresh_score']:.4g}")
     return (
         f"{head}; best tuning score {best['score']:.4g} (trial {best['number']}); exported "
         f"trial {exported['trial']}"
-        + (f" (fresh seeds: {fresh:.4g})" if fresh is not None else "")
+        + (f" ({'; '.join(notes)})" if notes else "")
         + (f" to {exported['path']}" if exported["path"] else "")
         + f"; summary and plots in {summary['out']}"
     )

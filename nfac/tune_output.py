@@ -61,6 +61,14 @@ def top_trials(cfg: TuneConfig, study: optuna.Study, k: int) -> list[FrozenTrial
     return sorted(complete, key=lambda t: t.value, reverse=cfg.direction == "maximize")[:k]
 
 
+def baseline(study: optuna.Study) -> FrozenTrial | None:
+    """The completed trial of the agent's defaults, if the study ran one."""
+    for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
+        if t.user_attrs.get("baseline"):
+            return t
+    return None
+
+
 def _fresh_run(train: TrainConfig, seeds: list[int]) -> dict[str, Any]:
     value, df = evaluate(train, seeds)
     return {"fresh_score": value, **outcome(df, train.env.name, seeds)}
@@ -73,6 +81,9 @@ def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
     seeds, episodes = cfg.fresh_seeds, cfg.train.episodes
     cache = dict(study.user_attrs.get("reevaluated", {}))
     top = top_trials(cfg, study, cfg.reevaluate.top)
+    base = baseline(study)
+    if top and base is not None and base not in top:
+        top.append(base)  # the yardstick: do the winners beat the defaults on fresh seeds too?
 
     def cached(t: FrozenTrial) -> dict[str, Any] | None:
         hit = cache.get(str(t.number))
@@ -92,7 +103,14 @@ def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
     if todo:
         study.set_user_attr("reevaluated", cache)
     return [
-        {"trial": t.number, "tuning_score": t.value, **cached(t), "params": t.params} for t in top
+        {
+            "trial": t.number,
+            "baseline": bool(t.user_attrs.get("baseline")),
+            "tuning_score": t.value,
+            **cached(t),
+            "params": t.params,
+        }
+        for t in top
     ]
 
 
@@ -161,6 +179,10 @@ def tuned_yaml(
     ]
     if cfg.fixed:
         lines.append(f"# held fixed during the study: {', '.join(sorted(cfg.fixed))}.")
+    if trial.user_attrs.get("baseline"):
+        lines.append(
+            "# the baseline trial (the defaults) won: nothing tried beat it on fresh seeds."
+        )
     body = yaml.safe_dump(tuned_settings(cfg, trial), sort_keys=False, default_flow_style=False)
     return "\n".join(lines) + "\n" + body
 
@@ -272,10 +294,21 @@ def _summary(
             if best
             else None
         ),
+        "baseline": next(
+            (
+                {k: res[k] for k in ("trial", "tuning_score", "fresh_score")}
+                for res in results
+                if res["baseline"]
+            ),
+            None,
+        ),
         "reevaluated": [
             {k: v for k, v in res.items() if k not in ("fresh_seeds", "params")} for res in results
         ],
-        "reevaluate": f"top {r.top} trials on seeds {r.seed}-{r.seed + r.population - 1}",
+        "reevaluate": (
+            f"top {r.top} trials and the baseline (the defaults) on seeds "
+            f"{r.seed}-{r.seed + r.population - 1}"
+        ),
         "exported": exported,
         "importances": importances(study),
         "failures": {
