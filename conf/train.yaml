@@ -2,8 +2,8 @@
 defaults:
   - env: acrobot
   - agent: nfac
-  - optional per_world: ${agent}-${env}  # per-world defaults where the worlds differ
-  - optional tuned: ${agent}-${env}  # written by nfac-tune; wins over the defaults
+  - optional per_world@agent: ${agent}-${env}  # per-world defaults where the worlds differ
+  - optional tuned@agent: ${agent}-${env}  # written by nfac-tune; wins over the defaults
   - _self_
 
 seed: 0  # the population trains seeds seed .. seed + population - 1
