@@ -14,24 +14,27 @@ import time
 
 import numpy as np
 import torch
+from hydra import compose, initialize_config_module
+from omegaconf import OmegaConf
 
-from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.config import from_dict
 from nfac.fit import Fitting
 from nfac.loop import PopulationRun
 from nfac.nets import MLP
 
-EXPLORATION = {"acrobot": "epsilon_greedy", "cartpole": "gaussian"}
-
 
 def throughput(agent: str, world: str, population: int, episodes: int) -> tuple[float, float]:
-    cfg = TrainConfig(
-        env=EnvConfig(world, exploration=EXPLORATION[world]),
-        agent=AgentConfig(agent, epsilon=0.05 if agent == "nfac" else 0.1),
-        seed=1000,
-        population=population,
-        episodes=episodes,
-        progress=False,
-    ).validate()
+    """Default settings as nfac-train composes them (per-world and tuned configs included)."""
+    overrides = [
+        f"env={world}",
+        f"agent={agent}",
+        "seed=1000",
+        f"population={population}",
+        f"episodes={episodes}",
+        "progress=false",
+    ]
+    with initialize_config_module("conf", version_base="1.3"):
+        cfg = from_dict(OmegaConf.to_container(compose("train", overrides=overrides)))
     run = PopulationRun(cfg)
     start = time.perf_counter()
     df = run.run()

@@ -1,0 +1,43 @@
+"""Learning checks with the default meta-parameters (slow: `make test-slow`).
+
+They assert that learning happens at all, against the random baseline run on the same seeds,
+at the budgets where ``benchmarks/learning.py`` measured it (16 seeds).
+"""
+
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_module
+from omegaconf import OmegaConf
+
+from nfac.config import from_dict
+from nfac.loop import PopulationRun
+
+pytestmark = pytest.mark.slow
+
+
+def median_best(agent: str, world: str, seeds: int, episodes: int) -> float:
+    overrides = [
+        f"env={world}",
+        f"agent={agent}",
+        "seed=0",
+        f"population={seeds}",
+        f"episodes={episodes}",
+        "progress=false",
+    ]
+    with initialize_config_module("conf", version_base="1.3"):
+        cfg = from_dict(OmegaConf.to_container(compose("train", overrides=overrides)))
+    df = PopulationRun(cfg).run()
+    assert not df.diverged.any()
+    return float(np.median(df[df.episode == episodes].best))
+
+
+def test_cacla_learns_to_balance_the_cartpole():
+    random = median_best("random", "cartpole", 16, 300)
+    cacla = median_best("cacla", "cartpole", 16, 300)
+    assert cacla >= 2 * random, (cacla, random)  # measured: 192 vs 68
+
+
+def test_nfac_learns_to_balance_the_cartpole():
+    random = median_best("random", "cartpole", 16, 100)
+    nfac = median_best("nfac", "cartpole", 16, 100)
+    assert nfac >= 1.5 * random, (nfac, random)
