@@ -36,6 +36,7 @@ reevaluate:
   top: 3  # the best trials are re-run on fresh seeds; the best of them is exported
   seed: 1000  # fresh seeds seed .. seed + population - 1, disjoint from the tuning seeds
   population: 8
+baseline: true  # the first trial of a new study runs the agent's defaults (the yardstick)
 export: tuned  # tuned: conf/tuned/<agent>-<world>.yaml, picked up by nfac-train; a .yaml path; null
 progress: true
 

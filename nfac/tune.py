@@ -2,8 +2,9 @@
 
 Objective. Every trial trains the same tuning seeds (common random numbers: two trials differ only
 in their meta-parameters, not in their luck) as one population for N episodes, and is scored as
-Figure 2 reads: the mean over episodes of the median over seeds of best-so-far steps (the area
-under the median curve, normalised by episodes): minimised on Acrobot, maximised on Cartpole.
+Figure 2 reads: the mean over episodes of its median and quartile curves over seeds of
+best-so-far steps (the area under them, normalised by episodes): minimised on Acrobot,
+maximised on Cartpole.
 
 Pruning. The score of episodes 1..m is reported every ``report_every`` episodes and Optuna's
 ``MedianPruner`` stops a trial whose partial score is worse than the median of the completed
@@ -56,6 +57,8 @@ from nfac.loop import PopulationRun
 from nfac.search_space import SearchSpace, load_space
 
 FINISHED = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
+QUARTILES = (0.25, 0.5, 0.75)  # Figure 2's curves (numpy's linear interpolation, as analysis/)
+OBJECTIVE = "mean over episodes of the quartile and median curves of best-so-far steps"
 VOID = "void"  # user attr of a FAIL trial that does not count (interrupted, or over the budget)
 
 
@@ -172,6 +175,7 @@ class TuneConfig:
                 "seeds": self.seeds,
                 "episodes": self.train.episodes,
                 "space": self.space.as_dict(),
+                "objective": OBJECTIVE,
             }
         )
 
@@ -180,16 +184,18 @@ class TuneConfig:
 
 
 def score(df: pd.DataFrame, world: str, episodes: int, seeds: Sequence[int]) -> float:
-    """Figure 2 as one number: the mean over episodes 1..``episodes`` of the median over seeds of
-    best-so-far steps.
+    """Figure 2 as one number: the mean over episodes 1..``episodes`` of its three curves, the
+    quartiles and median over seeds of best-so-far steps (the area under them, normalised).
 
-    A diverged agent's rows stop where its numbers became NaN; it counts as failing from then on
-    (500 steps on Acrobot, 0 on Cartpole), so a setting is never rewarded for blowing up after a
-    lucky start."""
+    Quartiles, not only the median: the paper's claims are quartiles (the episode at which 75% of
+    runs reach the Acrobot goal, or 25% hold the pole), and with a few seeds the median alone is
+    flat until half of them succeed, leaving the sampler nothing to follow. A diverged agent's
+    rows stop where its numbers became NaN; it counts as failing from then on (500 steps on
+    Acrobot, 0 on Cartpole), so a setting is never rewarded for blowing up after a lucky start."""
     worst = MAX_STEPS if TASKS[world].lower_is_better else 0
     best = df.pivot(index="episode", columns="seed", values="best").astype(float)
     best = best.reindex(index=range(1, episodes + 1), columns=list(seeds)).fillna(worst)
-    return float(best.median(axis=1).mean())
+    return float(np.quantile(best.to_numpy(), QUARTILES, axis=1).mean())
 
 
 def outcome(df: pd.DataFrame, world: str, seeds: Sequence[int]) -> dict[str, Any]:

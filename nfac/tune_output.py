@@ -24,7 +24,16 @@ from optuna.trial import FrozenTrial, TrialState
 
 from nfac.config import AgentConfig, TrainConfig
 from nfac.results import provenance, write_json
-from nfac.tune import VOID, TuneConfig, counted, evaluate, outcome, storage_text, with_agent
+from nfac.tune import (
+    OBJECTIVE,
+    VOID,
+    TuneConfig,
+    counted,
+    evaluate,
+    outcome,
+    storage_text,
+    with_agent,
+)
 
 PLOTS = ("optimization_history", "param_importances", "parallel_coordinate", "intermediate_values")
 
@@ -82,7 +91,7 @@ def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
     cache = dict(study.user_attrs.get("reevaluated", {}))
     top = top_trials(cfg, study, cfg.reevaluate.top)
     base = baseline(study)
-    if top and base is not None and base not in top:
+    if top and base is not None and base.number not in {t.number for t in top}:
         top.append(base)  # the yardstick: do the winners beat the defaults on fresh seeds too?
 
     def cached(t: FrozenTrial) -> dict[str, Any] | None:
@@ -168,7 +177,7 @@ def tuned_yaml(
         f"({datetime.now().astimezone().isoformat(timespec='seconds')}).",
         f"# study {study.study_name!r} in {storage_text(cfg.storage, cfg.out)}; "
         f"trial {trial.number} of {len(counted(study))}.",
-        f"# score (mean over episodes of the median best-so-far steps, {sense}): "
+        f"# score ({OBJECTIVE}, {sense}): "
         f"{trial.value:.6g} on tuning seeds {seeds[0]}-{seeds[-1]}, {fresh_text}; "
         f"{cfg.train.episodes} episodes.",
         f"# versions: nfac-platform {v.get('nfac-platform')}, optuna {v.get('optuna')}, "
@@ -262,10 +271,7 @@ def _summary(
         "env": cfg.world,
         "storage": storage_text(cfg.storage, cfg.out),
         "out": str(cfg.out),
-        "objective": (
-            f"mean over episodes 1..{cfg.train.episodes} of the median over the tuning seeds of "
-            f"best-so-far steps (Figure 2); {sense}"
-        ),
+        "objective": f"{OBJECTIVE} (Figure 2), episodes 1-{cfg.train.episodes}; {sense}",
         "tuning_seeds": cfg.seeds,
         "episodes": cfg.train.episodes,
         "fresh_seeds": cfg.fresh_seeds,

@@ -77,6 +77,7 @@ def config(tmp_path: Path, *overrides: str, space: dict | None = SPACE, name: st
         "reevaluate.top=2",
         "reevaluate.population=2",
         "progress=false",
+        "baseline=false",
         *overrides,
     ]
     with initialize_config_module("conf", version_base="1.3"):
@@ -173,16 +174,32 @@ def frame(best: dict[int, list[int]], diverged: dict[int, int] | None = None) ->
     return pd.DataFrame(rows)
 
 
-def test_score_is_the_mean_of_the_median_best_so_far_and_divergence_counts_as_failure():
+def quartile_mean(*values: float) -> float:
+    """Mean of the linear quartiles and median of three values: (a + 4b + c) / 6, sorted."""
+    a, b, c = sorted(values)
+    return (a + 4 * b + c) / 6
+
+
+def test_score_is_the_area_under_figure_2s_curves_and_divergence_counts_as_failure():
     df = frame({0: [500, 300, 200], 1: [500, 500, 400], 2: [500, 400, 100]})
-    assert score(df, "acrobot", 3, [0, 1, 2]) == pytest.approx((500 + 400 + 200) / 3)
-    assert score(df, "acrobot", 2, [0, 1, 2]) == pytest.approx((500 + 400) / 2)  # a milestone
+    episodes = [
+        quartile_mean(500, 500, 500),
+        quartile_mean(300, 500, 400),
+        quartile_mean(200, 400, 100),
+    ]
+    assert score(df, "acrobot", 3, [0, 1, 2]) == pytest.approx(np.mean(episodes))
+    assert score(df, "acrobot", 2, [0, 1, 2]) == pytest.approx(np.mean(episodes[:2]))  # a milestone
     # seed 2 diverged in episode 2: it counts as 500 steps (not reached) from episode 3 on
     dead = frame({0: [500, 300, 200], 1: [500, 500, 400], 2: [500, 100]}, diverged={2: 2})
-    assert score(dead, "acrobot", 3, [0, 1, 2]) == pytest.approx((500 + 300 + 400) / 3)
+    expected = [500, quartile_mean(300, 500, 100), quartile_mean(200, 400, 500)]
+    assert score(dead, "acrobot", 3, [0, 1, 2]) == pytest.approx(np.mean(expected))
     # Cartpole: higher is better, a diverged seed counts as 0 steps held
     pole = frame({0: [20, 40, 500], 1: [30, 30], 2: [10, 60, 60]}, diverged={1: 2})
-    assert score(pole, "cartpole", 3, [0, 1, 2]) == pytest.approx((20 + 40 + 60) / 3)
+    expected = [quartile_mean(20, 30, 10), quartile_mean(40, 30, 60), quartile_mean(500, 0, 60)]
+    assert score(pole, "cartpole", 3, [0, 1, 2]) == pytest.approx(np.mean(expected))
+    # one seed of four at the goal: the median is still 500, the score already moves
+    first = frame({0: [100], 1: [500], 2: [500], 3: [500]})
+    assert score(first, "acrobot", 1, [0, 1, 2, 3]) == pytest.approx((400 + 500 + 500) / 3)
 
 
 # --- studies on real storages -------------------------------------------------------------------
@@ -262,10 +279,13 @@ def test_the_exported_config_composes_to_its_trials_agent(tmp_path):
 
 
 def test_a_rerun_resumes_the_study_and_a_changed_one_is_refused(tmp_path):
-    cfg = config(tmp_path, "trials=3", "reevaluate.top=1")
+    cfg = config(tmp_path, "trials=3", "reevaluate.top=1", "baseline=true")
     tune(cfg)
     storage = f"sqlite:///{cfg.out}/study.db"
     before = optuna.load_study(study_name="t", storage=storage)
+    defaults = cfg.train.agent  # conf/agent/cacla.yaml: the baseline trial comes first
+    assert before.trials[0].user_attrs["baseline"] is True
+    assert before.trials[0].params == {k: getattr(defaults, k) for k in SPACE}
     first = [(t.number, t.params, t.state, t.value) for t in before.trials]
     reevaluated = before.user_attrs["reevaluated"]
 
