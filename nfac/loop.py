@@ -72,6 +72,7 @@ class PopulationRun:
         self.returns = np.zeros(n)
         self.measure = np.zeros(n, dtype=np.int64)
         self.goal = np.zeros(n, dtype=bool)
+        self.reached = np.zeros(n, dtype=bool)  # the goal, in any episode so far
         lower = self.worlds.task.lower_is_better
         self.best = np.full(n, MAX_STEPS if lower else -1, dtype=np.int64)
         self._better = np.minimum if lower else np.maximum
@@ -87,7 +88,8 @@ class PopulationRun:
         s = self.obs[idx]
         u, a = self.agent.act(idx, s)
         reward, discount = np.zeros(len(idx)), np.ones(len(idx))
-        absorbing, over = np.zeros(len(idx), bool), np.zeros(len(idx), bool)
+        absorbing, truncated = np.zeros(len(idx), bool), np.zeros(len(idx), bool)
+        over = np.zeros(len(idx), bool)
         for _ in range(self.cfg.agent.decision_each):
             live = np.flatnonzero(~over)
             if len(live) == 0:
@@ -96,7 +98,7 @@ class PopulationRun:
             reward[live] += discount[live] * out.reward
             discount[live] *= self.cfg.agent.gamma
             self.returns[idx[live]] += out.reward
-            absorbing[live] = out.terminated
+            absorbing[live], truncated[live] = out.terminated, out.truncated
             over[live] = out.terminated | out.truncated
         s2 = self.worlds.observe(idx)
         self.agent.observe(idx, s, u, a, reward, discount, s2, absorbing)
@@ -105,8 +107,9 @@ class PopulationRun:
         ended = idx[over]
         if len(ended):
             w = self.worlds
-            steps, goal = w.task.measure(w.steps[ended], absorbing[over], ~absorbing[over])
+            steps, goal = w.task.measure(w.steps[ended], absorbing[over], truncated[over])
             self.measure[ended], self.goal[ended] = steps, goal
+            self.reached[ended] |= goal
             self.best[ended] = self._better(self.best[ended], steps)
             self.agent.end_episode(ended)
 
@@ -168,12 +171,9 @@ class PopulationRun:
             self._decide(target)
             finished = self._finish_updates()
             if progress is not None and finished:
-                progress(finished, int(self._reached_goal().sum()))
+                progress(finished, int(self.reached.sum()))
         self.elapsed += self._clock()
         return self.frame()
-
-    def _reached_goal(self) -> np.ndarray:
-        return self.best < MAX_STEPS if self.worlds.task.lower_is_better else self.best >= MAX_STEPS
 
     def frame(self) -> pd.DataFrame:
         """The tidy results so far: one row per (agent, episode), sorted by seed and episode."""

@@ -88,6 +88,7 @@ def test_a_diverged_agent_is_frozen_and_does_not_disturb_the_others(agent):
     result = broken.run()
     bad = result[result.seed == 21]
     assert bad.diverged.iloc[-1] and len(bad) < 4  # frozen, no further episodes
+    assert not bad.goal.iloc[-1]  # an episode cut short by divergence is not a success
     assert torch.isfinite(broken.agent.theta_actor[[0, 2, 3]]).all()
     same_runs(result[result.seed != 21], clean[clean.seed != 21])
     assert not result[result.seed != 21].diverged.any()
