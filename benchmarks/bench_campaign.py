@@ -8,8 +8,9 @@ Run: python benchmarks/bench_campaign.py [--campaign figure2] [--budget 30] [--w
 2. Throughput and projection: each (agent, world) of the campaign, with its resolved config
    (tuned or default meta-parameters) as one population of the campaign's chunk size, in this
    process on one torch thread, trained episode by episode for about ``--budget`` seconds. From
-   agent-episodes/s and agent-steps/s it projects the campaign's CPU time and wall time on
-   ``--workers`` cores. Early episodes are not typical of a whole run (Cartpole episodes grow
+   agent-episodes and agent-steps per CPU-second (the wall clock of a shared machine also counts
+   other processes' turns) it projects the campaign's CPU time, and its wall time on
+   ``--workers`` otherwise idle cores. Early episodes are not typical of a whole run (Cartpole episodes grow
    from ~20 to 500 steps as agents learn; Acrobot episodes shrink from 500 once the goal is
    found), so two projections are printed: at the measured episode lengths, and at 500 steps
    per episode (cost scaled per agent-step: an estimate, not a bound, for NFAC's fits).
@@ -56,24 +57,26 @@ def scaling() -> None:
 
 
 def throughput(campaign: Campaign, budget: float) -> list[tuple[str, int, int, float, float]]:
-    """(run, seeds, episodes, agent-episodes/s, agent-steps/s) of each run of the campaign."""
+    """(run, seeds, episodes, agent-episodes/s, agent-steps/s) of each run of the campaign, per
+    CPU-second of this (single-threaded) process: on a shared machine the wall clock also counts
+    the other processes' turns."""
     rows = []
     for key, run_cfg in campaign.runs.items():
         cfg = from_dict(run_cfg)
         population = min(campaign.chunk_size, cfg.population)
         run = PopulationRun(cfg, seeds=list(range(population)))
-        start, until = time.perf_counter(), 0
+        start, cpu, until = time.perf_counter(), time.process_time(), 0
         while time.perf_counter() - start < budget and not run.finished:
             until += 1
             df = run.run(until=until)
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, time.process_time() - cpu
         # physics steps simulated (a failing Cartpole step counts)
         steps = int(df.steps.sum() + (0 if cfg.env.name == "acrobot" else (~df.goal).sum()))
-        rows.append((key, cfg.population, cfg.episodes, len(df) / wall, steps / wall))
+        rows.append((key, cfg.population, cfg.episodes, len(df) / cpu, steps / cpu))
         print(
-            f"   {key:16s} {population:3d} seeds x {until:3d} episodes in {wall:5.1f} s: "
-            f"{len(df) / wall:8.2f} agent-episodes/s, {steps / wall:9.0f} agent-steps/s, "
-            f"{steps / len(df):5.0f} steps/episode"
+            f"   {key:16s} {population:3d} seeds x {until:3d} episodes, {cpu:5.1f} CPU-s "
+            f"({wall:5.1f} s wall): {len(df) / cpu:8.2f} agent-episodes/s, "
+            f"{steps / cpu:9.0f} agent-steps/s, {steps / len(df):5.0f} steps/episode"
         )
     return rows
 
@@ -83,7 +86,7 @@ def project(name: str, budget: float, workers: int) -> None:
     chunk_size = campaign.chunk_size
     print(
         f"2. Throughput of each run of the {name!r} campaign (populations of {chunk_size}, "
-        f"one thread, ~{budget:.0f} s each)"
+        f"one thread, ~{budget:.0f} s wall each; rates per CPU-second)"
     )
     rows = throughput(campaign, budget)
     print(f"   projected CPU time of {name!r} (runs x episodes / rate):")

@@ -1,19 +1,20 @@
-# A quick look at Figure 2: the same agents and worlds, fewer runs and episodes, and NFAC's
-# fits capped (the paper's caps are 5000 actor / 10000 critic epochs and 30 fitted
-# iterations). Sized to finish in about 15 minutes on 2 cores; the curves keep their shape but
-# are not the paper's numbers. Tuned configs are used where they exist; the caps below win.
+# A quick look at Figure 2: the same agents and worlds with 8 runs each instead of 150, 200
+# Acrobot and 300 Cartpole episodes instead of 1000 and 3000, and NFAC's Rprop fits capped (the
+# paper: 5000 actor and 10000 critic epochs, 30 fitted iterations; conf/per_world/ may set
+# others). It finishes in about 15 minutes on 2 cores and shows the early part of the curves
+# (best-so-far of NFAC and CACLA pulling away from random); its numbers are not the paper's.
+# Tuned configs are used where they exist; the caps below win over them.
 name: quick
 seed: 0
-seeds: 10
+seeds: 8
 agents: [nfac, cacla, random]
 worlds: [acrobot, cartpole]
 episodes:
   acrobot: 200
-  cartpole: 400
-chunk_size: 4  # seeds per population chunk (one worker job); fixed once a campaign starts
+  cartpole: 300
+chunk_size: 4  # two chunks per (agent, world): both cores work on NFAC's runs
 overrides:
-  nfac:
-    agent:
-      actor_epochs: 500
-      critic_epochs: 500
-      fitted_iterations: 10
+  nfac-acrobot:
+    agent: {actor_epochs: 500, critic_epochs: 500, fitted_iterations: 10}
+  nfac-cartpole:  # Cartpole's large values make each fit long: NFAC's cost is here
+    agent: {actor_epochs: 300, critic_epochs: 300, fitted_iterations: 5}
