@@ -2,18 +2,19 @@
 
 Run: python benchmarks/bench_campaign.py [--campaign figure2] [--budget 30] [--workers 2]
 
-1. Scaling: one small campaign (NFAC on Acrobot with the quick campaign's fit caps, 4 chunks of 2
-   seeds, 3 episodes) run with 1 and with 2 loky workers; wall times (worker start-up included)
+1. Scaling: one small campaign (NFAC on Acrobot with the quick campaign's fit caps, 4 chunks of 4
+   seeds, 20 episodes) run with 1 and with 2 loky workers; wall times (worker start-up included)
    and their ratio.
 2. Throughput and projection: each (agent, world) of the campaign, with its resolved config
    (tuned or default meta-parameters) as one population of the campaign's chunk size, in this
    process on one torch thread, trained episode by episode for about ``--budget`` seconds. From
    agent-episodes and agent-steps per CPU-second (the wall clock of a shared machine also counts
    other processes' turns) it projects the campaign's CPU time, and its wall time on
-   ``--workers`` otherwise idle cores. Early episodes are not typical of a whole run (Cartpole episodes grow
-   from ~20 to 500 steps as agents learn; Acrobot episodes shrink from 500 once the goal is
-   found), so two projections are printed: at the measured episode lengths, and at 500 steps
-   per episode (cost scaled per agent-step: an estimate, not a bound, for NFAC's fits).
+   ``--workers`` otherwise idle cores. Early episodes are not typical of a whole run: Cartpole
+   episodes grow from ~20 to 500 steps as agents learn, Acrobot episodes shrink from 500 once
+   the goal is found. So two projections are printed: at the measured episode lengths (a lower
+   bound where episodes grow), and at 500 steps per episode with the cost scaled per agent-step
+   (a loose upper estimate for NFAC, whose cost is mostly per Rprop epoch).
 """
 
 from __future__ import annotations
@@ -42,9 +43,9 @@ def definition(name: str) -> dict:
 
 def scaling() -> None:
     spec = definition("quick")
-    spec.update(agents=["nfac"], worlds=["acrobot"], seeds=8, episodes={"acrobot": 3})
-    campaign = define({**spec, "chunk_size": 2})
-    print("1. Scaling: NFAC on Acrobot (quick caps), 8 seeds in 4 chunks of 2, 3 episodes")
+    spec.update(agents=["nfac"], worlds=["acrobot"], seeds=16, episodes={"acrobot": 20})
+    campaign = define({**spec, "chunk_size": 4})
+    print("1. Scaling: NFAC on Acrobot (quick caps), 16 seeds in 4 chunks of 4, 20 episodes")
     walls = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as out:

@@ -99,6 +99,8 @@ def run_chunk(
     result = ChunkResult(chunk.name, chunk.seeds)
     try:
         limit_threads()
+        if parent == os.getpid():  # joblib runs a single job (n_jobs=1) in the campaign itself
+            parent = None
         out, ckpt, note = paths(Path(root), chunk.name)
         run = _restore(chunk, ckpt, result)
         done = int(run.episodes.sum())

@@ -1,6 +1,7 @@
 """Campaigns: chunked runs on joblib workers equal plain population runs, survive SIGKILL, refuse
 a changed config, report failing chunks, and run the same on Dask as on loky."""
 
+import contextlib
 import json
 import os
 import signal
@@ -9,10 +10,12 @@ import sys
 import time
 
 import pandas as pd
+import psutil
 import pytest
 from hydra import compose, initialize_config_module
 
 from analysis.load import load_store
+from nfac import workers
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
 from nfac.config import AgentConfig, EnvConfig, TrainConfig, from_dict
 from nfac.loop import COLUMNS, PopulationRun
@@ -20,6 +23,11 @@ from nfac.loop import COLUMNS, PopulationRun
 CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
 TRAIN = [sys.executable, "-c", "from nfac.cli import train; train()"]
 SMALL_NFAC = dict(actor_epochs=100, critic_epochs=100, fitted_iterations=3)
+# the quick campaign's own overrides replaced by small NFAC caps
+NFAC_CAPS = [
+    "~campaign.overrides",
+    *(f"+campaign.overrides.nfac.agent.{k}={v}" for k, v in SMALL_NFAC.items()),
+]
 # a tiny campaign on the command line: NFAC (small fits) and CACLA on Cartpole, seeds 0-3
 TINY = [
     "campaign.agents=[nfac,cacla]",
@@ -28,7 +36,7 @@ TINY = [
     "campaign.seeds=4",
     "campaign.chunk_size=2",
     "progress=false",
-    *(f"campaign.overrides.nfac.agent.{k}={v}" for k, v in SMALL_NFAC.items()),
+    *NFAC_CAPS,
 ]
 
 
@@ -154,6 +162,7 @@ def test_tiny_campaign_end_to_end_with_two_workers(tmp_path):
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["seeds"] == [0, 1, 2, 3] and len(manifest["config_hash"]) == 64
     assert manifest["config"]["runs"]["nfac-cartpole"]["agent"]["critic_epochs"] == 100
+    assert manifest["config"]["runs"]["nfac-cartpole"]["agent"]["fitted_iterations"] == 3
     assert manifest["versions"]["mujoco"] and manifest["cpu"] and manifest["mjcf_hashes"]
     assert len(manifest["sessions"]) == 1
     store = load_store(out)  # the analysis reads the campaign directory as it is
@@ -176,7 +185,7 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
         "checkpoint_every=2",
         "workers=2",
         "progress=false",
-        *(f"campaign.overrides.nfac.agent.{k}={v}" for k, v in SMALL_NFAC.items()),
+        *NFAC_CAPS,
         f"out={tmp_path / 'c'}",
     ]
     out = tmp_path / "c"
@@ -185,24 +194,41 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
         cwd=tmp_path,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
-        start_new_session=True,  # its own process group: the kill takes the workers too
+        start_new_session=True,  # its own process group, to clean up whatever is left
     )
     try:
         deadline = time.monotonic() + 120
         while not list((out / "checkpoints").glob("*.pkl")) and proc.poll() is None:
             assert time.monotonic() < deadline, "no checkpoint within 120 s"
             time.sleep(0.05)
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
+        loky = [
+            p for p in psutil.Process(proc.pid).children() if "LokyProcess" in " ".join(p.cmdline())
+        ]
+        os.kill(proc.pid, signal.SIGKILL)  # kill -9 of the campaign, mid-chunk
         proc.wait()
+        finished = len(list((out / "chunks").glob("*.parquet")))
+        _, alive = psutil.wait_procs(loky, timeout=30)  # orphaned workers stop on their own
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == -signal.SIGKILL
-    assert len(list((out / "chunks").glob("*.parquet"))) < 2  # it was killed mid-campaign
+    assert len(loky) == 2 and not alive
+    assert finished < 2  # it was killed mid-campaign
     rerun = nfac_campaign(*args, cwd=tmp_path)
     assert rerun.returncode == 0, rerun.stderr
     assert "resumed at episode" in rerun.stdout
     same_rows(results(out), manifest_reference(out))
     assert not list((out / "checkpoints").iterdir())
     assert not list(out.rglob("*.tmp"))
+
+
+def test_a_single_job_runs_in_the_campaign_process_and_is_not_taken_for_an_orphan(
+    tmp_path, monkeypatch
+):
+    monkeypatch.setattr(workers, "PROGRESS_EVERY", 0.0)  # check for a dead parent every round
+    chunk = Campaign.of("t", [cfg("random", 3, seeds=2)]).chunks()[0]
+    result = workers.run_chunk(chunk, str(tmp_path), checkpoint_every=1, parent=os.getpid())
+    assert result.ok and (tmp_path / "chunks" / f"{chunk.name}.parquet").is_file()
 
 
 def test_dask_local_cluster_gives_the_same_results_as_loky(tmp_path):
