@@ -3,8 +3,8 @@
 Run: python benchmarks/bench_campaign.py [--campaign figure2] [--budget 30] [--workers 2]
 
 1. Scaling: one small campaign (NFAC on Acrobot with the quick campaign's fit caps, 4 chunks of 4
-   seeds, 20 episodes) run with 1 and with 2 loky workers; wall times (worker start-up included)
-   and their ratio.
+   seeds, 12 episodes) run with 1 and with 2 loky workers, alternated; the best wall times (worker
+   start-up included; joblib runs a single worker's jobs in the campaign process) and their ratio.
 2. Throughput and projection: each (agent, world) of the campaign, with its resolved config
    (tuned or default meta-parameters) as one population of the campaign's chunk size, in this
    process on one torch thread, trained episode by episode for about ``--budget`` seconds. From
@@ -41,20 +41,25 @@ def definition(name: str) -> dict:
     return OmegaConf.to_container(cfg.campaign, resolve=True)
 
 
-def scaling() -> None:
+def scaling(rounds: int = 2) -> None:
     spec = definition("quick")
-    spec.update(agents=["nfac"], worlds=["acrobot"], seeds=16, episodes={"acrobot": 20})
+    spec.update(agents=["nfac"], worlds=["acrobot"], seeds=16, episodes={"acrobot": 12})
     campaign = define({**spec, "chunk_size": 4})
-    print("1. Scaling: NFAC on Acrobot (quick caps), 16 seeds in 4 chunks of 4, 20 episodes")
-    walls = {}
-    for workers in (1, 2):
+    print(
+        "1. Scaling: NFAC on Acrobot (quick caps), 16 seeds in 4 chunks of 4, 12 episodes; "
+        f"1 and 2 workers alternated, best of {rounds}"
+    )
+    walls: dict[int, list[float]] = {1: [], 2: []}
+    for workers in [1, 2, 2, 1] * (rounds // 2) + [1, 2] * (rounds % 2):
         with tempfile.TemporaryDirectory() as out:
             start = time.perf_counter()
             failures = run_campaign(campaign, out, workers=workers, progress=False)
-            walls[workers] = time.perf_counter() - start
+            walls[workers].append(time.perf_counter() - start)
             assert not failures, failures
-        print(f"   {workers} worker(s): {walls[workers]:6.1f} s")
-    print(f"   ratio 1 worker / 2 workers: {walls[1] / walls[2]:.2f} (ideal 2.00)")
+    for workers, times in walls.items():
+        shown = ", ".join(f"{t:.1f}" for t in times)
+        print(f"   {workers} worker(s): {min(times):6.1f} s  (all: {shown})")
+    print(f"   ratio 1 worker / 2 workers: {min(walls[1]) / min(walls[2]):.2f} (ideal 2.00)")
 
 
 def throughput(campaign: Campaign, budget: float) -> list[tuple[str, int, int, float, float]]:

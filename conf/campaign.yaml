@@ -21,3 +21,19 @@ hydra:
     - pkg://sweeps  # campaign definitions live in sweeps/campaign/
   run:
     dir: ${out}  # Hydra's record (.hydra/) and the log (campaign.log) beside the results
+  help:
+    app_name: nfac-campaign
+    template: |-
+      nfac-campaign: run a campaign (agents x worlds x seeds) on joblib workers.
+
+        nfac-campaign                                  the quick campaign -> runs/quick/
+        nfac-campaign campaign=figure2 workers=2       the paper's Figure 2 campaign
+        nfac-campaign backend=dask dask.scheduler_address=tcp://head:8786
+        nfac-campaign campaign.seeds=30 campaign.worlds=[cartpole] out=runs/mine
+
+      Campaigns (campaign=NAME): figure2, quick, defined in sweeps/campaign/NAME.yaml.
+      Rerun the same command to resume; a changed config is refused unless fresh=true.
+
+      == Config ==
+      $CONFIG
+      $FLAGS_HELP
