@@ -17,8 +17,9 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)  ## create .venv and install the platform with pinned versions
 
-run: $(STAMP)  ## the main job: a short training run of NFAC on Acrobot, results in outputs/
-	$(BIN)/nfac-train env=acrobot agent=nfac population=8 episodes=100
+run: $(STAMP)  ## the main job: the quick Figure 2 campaign (runs/quick/), then its report
+	$(BIN)/nfac-campaign campaign=quick
+	$(BIN)/nfac-report runs/quick
 
 test: $(STAMP)  ## lint and the fast test suite
 	$(BIN)/ruff check .
