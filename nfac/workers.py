@@ -128,16 +128,21 @@ def run_chunk(
 
 def _restore(chunk: Chunk, ckpt: Path, result: ChunkResult) -> PopulationRun:
     """The chunk's run from its checkpoint, or a new one."""
+    cfg = from_dict(chunk.config)
     if ckpt.is_file():
         try:
             with open(ckpt, "rb") as f:
                 run = pickle.load(f)
-            if isinstance(run, PopulationRun) and np.array_equal(run.seeds, chunk.seeds):
+            if (
+                isinstance(run, PopulationRun)
+                and run.cfg == cfg
+                and np.array_equal(run.seeds, chunk.seeds)
+            ):
                 return run
             result.notes.append("checkpoint does not match the chunk; started again")
         except Exception as e:  # e.g. written by an incompatible version of the engine
             result.notes.append(f"unreadable checkpoint ({type(e).__name__}); started again")
-    return PopulationRun(from_dict(chunk.config), seeds=list(chunk.seeds))
+    return PopulationRun(cfg, seeds=list(chunk.seeds))
 
 
 def _dump(run: PopulationRun, path: str) -> None:
