@@ -371,9 +371,10 @@ def _execute(
         if r.ok:
             (out / "errors" / f"{r.name}.txt").unlink(missing_ok=True)  # of an earlier attempt
             rate = r.agent_episodes / r.seconds if r.seconds else 0.0
+            share = r.cpu_seconds / r.seconds if r.seconds else 1.0
             resumed = f", resumed at episode {r.resumed_at}" if r.resumed_at else ""
             log.info(
-                "[%d/%d] %s (%s) done%s: %d agent-episodes in %.0f s (%.1f/s); "
+                "[%d/%d] %s (%s) done%s: %d agent-episodes in %.0f s (%.1f/s, %.0f%% of a core); "
                 "%d/%d runs reached the goal%s",
                 i,
                 len(todo),
@@ -383,6 +384,7 @@ def _execute(
                 r.agent_episodes,
                 r.seconds,
                 rate,
+                100 * share,
                 r.at_goal,
                 len(r.seeds),
                 f", {r.diverged} diverged" if r.diverged else "",

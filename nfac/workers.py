@@ -53,6 +53,7 @@ class ChunkResult:
     resumed_at: int = 0  # episodes every agent had finished at the checkpoint resumed from
     agent_episodes: int = 0  # trained in this session
     seconds: float = 0.0  # wall time of this session
+    cpu_seconds: float = 0.0  # CPU time of this session: below the wall time on a shared machine
     at_goal: int = 0  # runs whose best-so-far reached the goal
     diverged: int = 0
     notes: list[str] = field(default_factory=list)
@@ -95,7 +96,7 @@ def run_chunk(
 
     Never raises: a failure comes back as a result with the error, so the other chunks go on.
     ``parent``: the campaign's pid, for a worker process to stop when the campaign is killed."""
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     result = ChunkResult(chunk.name, chunk.seeds)
     try:
         limit_threads()
@@ -123,6 +124,7 @@ def run_chunk(
         result.error = " ".join(f"{type(e).__name__}: {e}".split())
         result.details = traceback.format_exc()
     result.seconds = time.perf_counter() - started
+    result.cpu_seconds = time.process_time() - cpu
     return result
 
 
