@@ -434,6 +434,7 @@ class _Bar:
             desc="agent-episodes",
             disable=not enabled,
             dynamic_ncols=True,
+            mininterval=1.0 if sys.stderr.isatty() else 60.0,  # a log file gets a line a minute
         )
         self._postfix()
         self._stop = threading.Event()
