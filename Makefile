@@ -32,6 +32,7 @@ test-slow: $(STAMP)  ## the slow tests (learning evidence)
 bench: $(STAMP)  ## the benchmarks (print ratios; not timed tests)
 	$(BIN)/python benchmarks/bench_envs.py
 	$(BIN)/python benchmarks/bench_train.py
+	$(BIN)/python benchmarks/bench_campaign.py
 
 format: $(STAMP)  ## format and autofix with ruff
 	$(BIN)/ruff format .

@@ -20,7 +20,7 @@ import numpy as np
 
 from nfac.config import from_dict
 from nfac.loop import PopulationRun
-from nfac.results import _atomic_write, write_json, write_parquet
+from nfac.results import atomic_write, write_json, write_parquet
 
 PROGRESS_EVERY = 2.0  # seconds between progress notes: cheap, and enough for a live bar
 
@@ -112,7 +112,7 @@ def run_chunk(
             low = int(run.episodes[~run.done].min())
             run.run(progress, until=(low // checkpoint_every + 1) * checkpoint_every)
             if not run.finished:
-                _atomic_write(ckpt, lambda tmp: _dump(run, tmp))
+                atomic_write(ckpt, lambda tmp: _dump(run, tmp))
         df = run.frame()
         write_parquet(df, out)
         ckpt.unlink(missing_ok=True)
