@@ -14,10 +14,8 @@ import time
 
 import numpy as np
 import torch
-from hydra import compose, initialize_config_module
-from omegaconf import OmegaConf
 
-from nfac.config import from_dict
+from nfac.cli import compose_train
 from nfac.fit import Fitting
 from nfac.loop import PopulationRun
 from nfac.nets import MLP
@@ -33,8 +31,7 @@ def throughput(agent: str, world: str, population: int, episodes: int) -> tuple[
         f"episodes={episodes}",
         "progress=false",
     ]
-    with initialize_config_module("conf", version_base="1.3"):
-        cfg = from_dict(OmegaConf.to_container(compose("train", overrides=overrides)))
+    cfg, _ = compose_train(overrides)
     run = PopulationRun(cfg)
     start = time.perf_counter()
     df = run.run()

@@ -14,11 +14,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from hydra import compose, initialize_config_module
-from omegaconf import OmegaConf
 from tqdm import tqdm
 
-from nfac.config import from_dict
+from nfac.cli import compose_train
 from nfac.loop import PopulationRun
 from nfac.results import manifest, write_json, write_parquet
 
@@ -29,23 +27,11 @@ def train(agent: str, world: str, seeds: int, episodes: int, out: Path) -> pd.Da
     results = out / f"{agent}-{world}" / "results.parquet"
     if results.exists():
         return pd.read_parquet(results)
-    with initialize_config_module("conf", version_base="1.3"):
-        cfg = compose(
-            "train",
-            overrides=[
-                f"env={world}",
-                f"agent={agent}",
-                "seed=0",
-                f"population={seeds}",
-                f"episodes={episodes}",
-            ],
-        )
-    plain = OmegaConf.to_container(cfg, resolve=True)
+    cfg, plain = compose_train(
+        [f"env={world}", f"agent={agent}", "seed=0", f"population={seeds}", f"episodes={episodes}"]
+    )
     checkpoint = results.parent / "checkpoint.pkl"
-    if checkpoint.exists():
-        run = pickle.loads(checkpoint.read_bytes())
-    else:
-        run = PopulationRun(from_dict(plain))
+    run = pickle.loads(checkpoint.read_bytes()) if checkpoint.exists() else PopulationRun(cfg)
     done = int(run.episodes.sum())
     with tqdm(total=seeds * episodes, initial=done, desc=f"{agent} on {world}", unit="ep") as bar:
         for until in range(25, episodes + 25, 25):

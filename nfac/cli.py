@@ -31,6 +31,16 @@ def resolve(cfg: DictConfig, prog: str) -> tuple[TrainConfig, dict]:
         raise  # unreachable
 
 
+def compose_train(overrides: list[str]) -> tuple[TrainConfig, dict]:
+    """A run's config composed as ``nfac-train`` composes it (per-world and tuned configs
+    included), from plain Python: ``compose_train(["env=cartpole", "population=16"])``."""
+    from hydra import compose, initialize_config_module
+
+    with initialize_config_module("conf", version_base="1.3"):
+        plain = OmegaConf.to_container(compose("train", overrides=overrides), resolve=True)
+    return from_dict(plain), plain
+
+
 def run_population(cfg: TrainConfig, out: Path, plain: dict) -> None:
     """Train, then write ``results.parquet`` and ``manifest.json`` in ``out``."""
     n = cfg.population

@@ -6,10 +6,8 @@ at the budgets where ``benchmarks/learning.py`` measured it (16 seeds).
 
 import numpy as np
 import pytest
-from hydra import compose, initialize_config_module
-from omegaconf import OmegaConf
 
-from nfac.config import from_dict
+from nfac.cli import compose_train
 from nfac.loop import PopulationRun
 
 pytestmark = pytest.mark.slow
@@ -24,8 +22,7 @@ def median_best(agent: str, world: str, seeds: int, episodes: int) -> float:
         f"episodes={episodes}",
         "progress=false",
     ]
-    with initialize_config_module("conf", version_base="1.3"):
-        cfg = from_dict(OmegaConf.to_container(compose("train", overrides=overrides)))
+    cfg, _ = compose_train(overrides)
     df = PopulationRun(cfg).run()
     assert not df.diverged.any()
     return float(np.median(df[df.episode == episodes].best))
