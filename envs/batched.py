@@ -110,10 +110,13 @@ class BatchedWorlds:
     def observe(self, idx: np.ndarray | None = None) -> np.ndarray:
         idx = self._index(idx)
         s = self.state[idx]
-        return self.task.observe(self._qpos_of(s), s[:, self._qvel : self._qvel + self.model.nv])
+        return self.task.observe(self._qpos_of(s), self._qvel_of(s))
 
     def _qpos_of(self, s: np.ndarray) -> np.ndarray:
         return s[:, self._qpos : self._qpos + self.model.nq]
+
+    def _qvel_of(self, s: np.ndarray) -> np.ndarray:
+        return s[:, self._qvel : self._qvel + self.model.nv]
 
     def reset(self, idx: np.ndarray | None = None) -> np.ndarray:
         """Start a new episode in the given worlds (all by default); return their observations."""
@@ -148,5 +151,5 @@ class BatchedWorlds:
         outcome = self.task.judge(qpos, self.steps[idx], self.memory[idx])
         self.memory[idx] = outcome.memory
         self.finished[idx] = outcome.terminated | outcome.truncated
-        obs = self.task.observe(qpos, s[:, self._qvel : self._qvel + self.model.nv])
+        obs = self.task.observe(qpos, self._qvel_of(s))
         return Step(obs, outcome.reward, outcome.terminated, outcome.truncated)

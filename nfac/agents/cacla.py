@@ -94,6 +94,3 @@ class CACLA:
         out.critic_error = self.sq_delta[idx] / np.maximum(self.decisions[idx], 1)
         self.sq_delta[idx], self.decisions[idx] = 0.0, 0
         return out
-
-    def pending(self) -> bool:
-        return len(self._ended) > 0

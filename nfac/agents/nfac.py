@@ -139,6 +139,3 @@ class NFAC:
             self.iteration[idx].copy(),
             self.epochs[idx].copy(),
         )
-
-    def pending(self) -> bool:
-        return bool(self.busy.any())

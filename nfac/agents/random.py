@@ -38,6 +38,3 @@ class Random:
     def work(self) -> Updates:
         idx, self._ended = self._ended, np.zeros(0, dtype=np.int64)
         return Updates.trivial(idx)
-
-    def pending(self) -> bool:
-        return len(self._ended) > 0
