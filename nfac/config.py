@@ -13,6 +13,7 @@ from typing import Any
 AGENTS = ("nfac", "cacla", "random")
 WORLDS = ("acrobot", "cartpole")
 EXPLORATIONS = ("epsilon_greedy", "gaussian")
+PRESETS = ("default", "original")  # conf/preset/: today's behaviour, or the original code's
 
 
 class ConfigError(ValueError):
@@ -67,11 +68,24 @@ class AgentConfig:
     actor_epochs: int = 5000  # epoch caps of the original
     critic_epochs: int = 10000
     error_function: str = "squared"  # or "tanh", FANN's error function
+    # Fidelity switches (docs/fidelity.md): the defaults are this platform's behaviour;
+    # preset=original sets each one as the authors' code ran.
+    discount: str = "per_step"  # gamma^k over a k-step repeat; "per_decision": gamma (original)
+    rprop: str = "irprop-"  # or "fann": +step on a sign change, step floor 1e-4, |w| <= 1500
+    fann_convergence: bool = False  # tanh-output MSE on halved errors; MSE < tol from epoch 3
+    clip_derivative: bool = False  # FANN: derivatives of tanh units at outputs clipped to +-0.98
+    lecun: bool = False  # hidden units sqrt(3) tanh(0.6585 x), N(0, sqrt(fan_in)/2) weights
+    persist_actor_rprop: bool = False  # the actor's Rprop state carried across episodes (FANN)
+    critic_selection: str = "last"  # or "best": lowest-error iterate, <= 10 non-improving ones
     # CACLA
     alpha_actor: float = 0.01
     alpha_critic: float = 0.01
     variance: bool = False  # CACLA+Var
     beta: float = 0.001
+    alpha_per_connection: bool = False  # the original: each rate divided by the net's weights
+    # inputs (both learning agents)
+    standard_score: bool = False  # inputs z-scored online by each agent's running statistics
+    time_input: bool = False  # the fraction of the episode elapsed as an extra input
 
     def validate(self) -> None:
         _check(self.name in AGENTS, "agent.name", self.name, f"one of {', '.join(AGENTS)}")
@@ -96,6 +110,13 @@ class AgentConfig:
             self.error_function,
             "squared or tanh",
         )
+        for name, allowed in (
+            ("discount", ("per_step", "per_decision")),
+            ("rprop", ("irprop-", "fann")),
+            ("critic_selection", ("last", "best")),
+        ):
+            value = getattr(self, name)
+            _check(value in allowed, f"agent.{name}", value, f"one of {', '.join(allowed)}")
         for name in ("alpha_actor", "alpha_critic"):
             _check(getattr(self, name) > 0, f"agent.{name}", getattr(self, name), "> 0")
         _check(0 < self.beta <= 1, "agent.beta", self.beta, "in (0, 1]")
@@ -107,6 +128,7 @@ class TrainConfig:
 
     env: EnvConfig = field(default_factory=EnvConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
+    preset: str = "default"  # which conf/preset/ the agent's settings were composed with
     seed: int = 0
     population: int = 1
     episodes: int = 300
@@ -116,6 +138,7 @@ class TrainConfig:
     def validate(self) -> TrainConfig:
         self.env.validate()
         self.agent.validate()
+        _check(self.preset in PRESETS, "preset", self.preset, f"one of {', '.join(PRESETS)}")
         _check(isinstance(self.seed, int) and self.seed >= 0, "seed", self.seed, "an integer >= 0")
         _check(self.population >= 1, "population", self.population, "an integer >= 1")
         _check(self.episodes >= 1, "episodes", self.episodes, "an integer >= 1")

@@ -2,7 +2,9 @@
 
 Each agent fits its own padded dataset toward its own targets and stops on its own: when its MSE
 changes by less than ``tolerance`` twice in a row, falls below ``tolerance``, or reaches the epoch
-cap. Only the agents still fitting are computed, padded to the longest dataset among them, so a
+cap. With ``fann_convergence`` the bookkeeping is FANN's and the original's ``Converger``: a tanh
+output's MSE is taken on halved errors (its range is 2), the below-tolerance stop is only checked
+from the third epoch, and the cap allows one more epoch. Only the agents still fitting are computed, padded to the longest dataset among them, so a
 batch costs the sum of its agents' epochs rather than P times the slowest. Losses are per agent
 (sums over its own samples), never averaged across agents.
 
@@ -20,7 +22,7 @@ import numpy as np
 import torch
 
 from nfac.nets import MLP
-from nfac.rprop import RpropState, irprop_minus
+from nfac.rprop import RULES, RpropState
 
 SATURATION = 17.0  # FANN's value for the tanh error of a saturated difference
 NONE = np.zeros(0, dtype=np.int64)
@@ -81,8 +83,15 @@ class Fitting:
         tolerance: float,
         max_epochs: int,
         error: str = "squared",
+        rprop: str = "irprop-",
+        fann_convergence: bool = False,
     ):
         self.net, self.tolerance, self.max_epochs, self.error = net, tolerance, max_epochs, error
+        self.rule, self.fann_convergence = RULES[rprop], fann_convergence
+        # FANN's MSE of a tanh output is on halved differences: (d / 2)^2
+        self.mse_scale = 0.25 if fann_convergence and net.squash_output else 1.0
+        self.min_epochs_below = 3 if fann_convergence else 1
+        self.epoch_cap = max_epochs + 1 if fann_convergence else max_epochs
         self.x = torch.zeros(n, capacity, net.inputs, dtype=torch.float64)
         self.y = torch.zeros(n, capacity, net.outputs, dtype=torch.float64)
         self.mask = torch.zeros(n, capacity, 1, dtype=torch.float64)
@@ -117,10 +126,12 @@ class Fitting:
         y: torch.Tensor,
         mask: torch.Tensor,
         lengths: np.ndarray,
+        keep_rprop: bool = False,
     ) -> None:
-        """Begin fresh fits (fresh Rprop state) for agents ``idx`` on inputs ``x [k, N, in]``,
-        targets ``y [k, N, out]``, sample weights ``mask [k, N, 1]`` (0 or 1) whose first
-        ``lengths`` samples are the agents' datasets."""
+        """Begin fits for agents ``idx`` on inputs ``x [k, N, in]``, targets ``y [k, N, out]``,
+        sample weights ``mask [k, N, 1]`` (0 or 1) whose first ``lengths`` samples are the
+        agents' datasets; with a fresh Rprop state, or (``keep_rprop``) the one the agents'
+        previous fit ended with, as FANN keeps it inside the network."""
         if len(idx) == 0:
             return
         self.flush(np.unique(width_class(lengths)))  # their classes gain members
@@ -129,8 +140,9 @@ class Fitting:
         self.x[t, :width], self.y[t, :width], self.mask[t, :width] = x, y, mask
         self.length[idx] = lengths
         self.size[idx] = mask.sum(dim=(1, 2)).to(torch.int64).numpy()
-        fresh = RpropState.fresh(len(idx), self.net.size)
-        self.rprop.step[t], self.rprop.prev_grad[t] = fresh.step, fresh.prev_grad
+        if not keep_rprop:
+            fresh = RpropState.fresh(len(idx), self.net.size)
+            self.rprop.step[t], self.rprop.prev_grad[t] = fresh.step, fresh.prev_grad
         self.epochs[idx], self.calm[idx], self.mse[idx] = 0, 0, np.nan
         self.active[idx] = self.size[idx] > 0
         self._empty = np.union1d(self._empty, idx[self.size[idx] == 0])
@@ -170,14 +182,14 @@ class Fitting:
         """One Rprop epoch of a working set; returns (fit ended, diverged) aligned with it."""
         out, cache = self.net.forward(w.weights, w.x)
         diff = (w.y - out).mul_(w.mask)
-        mse = (diff * diff).sum(dim=(1, 2)).div_(w.size).numpy()
+        mse = (diff * diff).sum(dim=(1, 2)).div_(w.size).mul_(self.mse_scale).numpy()
         signal = (
             diff
             if self.error == "squared"
             else (error_signal(diff, self.error, self.net.squash_output) * w.mask)
         )
         self.net.backward(w.weights, cache, signal.neg_(), w.grads)
-        irprop_minus(w.params, w.grad, w.rprop)
+        self.rule(w.params, w.grad, w.rprop)
 
         idx = w.idx
         settled = np.abs(mse - self.mse[idx]) < self.tolerance  # False at the first epoch (NaN)
@@ -188,8 +200,8 @@ class Fitting:
         done = (
             bad
             | (self.calm[idx] >= 2)
-            | (mse < self.tolerance)
-            | (self.epochs[idx] >= self.max_epochs)
+            | ((mse < self.tolerance) & (self.epochs[idx] >= self.min_epochs_below))
+            | (self.epochs[idx] >= self.epoch_cap)
         )
         if done.any():  # the last step may have overflowed the parameters
             bad |= ~torch.isfinite(w.params).all(dim=1).numpy()

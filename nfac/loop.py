@@ -21,6 +21,7 @@ from envs import MAX_STEPS, BatchedWorlds
 from nfac.agents import AGENTS
 from nfac.config import TrainConfig
 from nfac.explore import explorer
+from nfac.inputs import Inputs
 
 COLUMNS = [
     "agent",
@@ -58,15 +59,17 @@ class PopulationRun:
         self.worlds = BatchedWorlds(cfg.env.name, n, cfg.env.integrator)
         self.worlds.seed(list(world_rngs))
         a = cfg.agent
+        self.inputs = Inputs(n, self.worlds.obs_dim, a.standard_score, a.time_input)
         self.agent = AGENTS[a.name](
             a,
-            self.worlds.obs_dim,
+            self.inputs.dim,
             math.ceil(MAX_STEPS / a.decision_each),
             explorer(cfg.env.exploration, a.epsilon, a.sigma),
             list(init_rngs),
             list(explore_rngs),
         )
-        self.obs = self.worlds.reset()
+        everyone = np.arange(n)
+        self.obs = self.inputs.see(everyone, self.worlds.reset(), self.worlds.steps)
         self.done = np.zeros(n, dtype=bool)
         self.episodes = np.zeros(n, dtype=np.int64)  # completed episodes
         self.returns = np.zeros(n)
@@ -81,7 +84,11 @@ class PopulationRun:
 
     def _decide(self, target: int) -> None:
         """One decision step of every acting agent (the action repeated ``decision_each`` times);
-        agents that have finished ``target`` episodes wait."""
+        agents that have finished ``target`` episodes wait.
+
+        The stored reward is the repeat's discounted sum; the bootstrap's discount is gamma^k
+        over the k steps the decision lasted (``discount=per_step``, the semi-MDP form), or gamma
+        whatever k (``per_decision``, the original code)."""
         idx = np.flatnonzero(~self.done & ~self.agent.busy & (self.episodes < target))
         if len(idx) == 0:
             return
@@ -100,7 +107,9 @@ class PopulationRun:
             self.returns[idx[live]] += out.reward
             absorbing[live], truncated[live] = out.terminated, out.truncated
             over[live] = out.terminated | out.truncated
-        s2 = self.worlds.observe(idx)
+        if self.cfg.agent.discount == "per_decision":
+            discount = np.full(len(idx), self.cfg.agent.gamma)
+        s2 = self.inputs.see(idx, self.worlds.observe(idx), self.worlds.steps[idx])
         self.agent.observe(idx, s, u, a, reward, discount, s2, absorbing)
         self.obs[idx] = s2
         over |= self.agent.diverged[idx]  # a diverged agent is frozen: its episode ends here
@@ -139,7 +148,9 @@ class PopulationRun:
         self.done[idx] |= self.agent.diverged[idx] | (self.episodes[idx] >= self.cfg.episodes)
         again = idx[~self.done[idx]]
         if len(again):
-            self.obs[again] = self.worlds.reset(again)
+            self.obs[again] = self.inputs.see(
+                again, self.worlds.reset(again), self.worlds.steps[again]
+            )
         self.returns[idx] = 0.0
         return k
 

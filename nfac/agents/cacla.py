@@ -6,6 +6,8 @@ At every decision step, with the critic before its update:
   actor:  if delta > 0, one SGD step on (pi(s) - a)^2 / 2 toward the executed action a with rate
           alpha_actor; CACLA+Var makes that ceil(delta / sqrt(var)) steps, with the running
           variance var <- (1 - beta) var + beta delta^2 (initially 1).
+With ``alpha_per_connection`` (the original code) each rate is divided by the number of weights
+of its network.
 """
 
 from __future__ import annotations
@@ -13,10 +15,9 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from nfac.agents.common import Updates, rows, stacked_init
+from nfac.agents.common import Updates, networks, rows, stacked_init
 from nfac.config import AgentConfig
 from nfac.explore import Streams
-from nfac.nets import MLP
 
 
 class CACLA:
@@ -32,8 +33,10 @@ class CACLA:
         n = len(init_rngs)
         self.cfg, self.explore = cfg, explore
         self.streams = Streams(explore_rngs)
-        self.actor = MLP(obs_dim, cfg.actor_hidden, 1, squash_output=True)
-        self.critic = MLP(obs_dim, cfg.critic_hidden, 1, squash_output=False)
+        self.actor, self.critic = networks(cfg, obs_dim)
+        per = cfg.alpha_per_connection
+        self.alpha_actor = cfg.alpha_actor / (self.actor.size if per else 1)
+        self.alpha_critic = cfg.alpha_critic / (self.critic.size if per else 1)
         self.theta_actor = stacked_init(self.actor, init_rngs)
         self.theta_critic = stacked_init(self.critic, init_rngs)
         self.variance = np.ones(n)
@@ -63,7 +66,7 @@ class CACLA:
         self.critic.backward(
             w, cache, torch.cat([-delta, torch.zeros_like(delta)], dim=1), self.critic.unpack(grad)
         )
-        critic -= self.cfg.alpha_critic * grad
+        critic -= self.alpha_critic * grad
         self.theta_critic[t] = critic
 
         delta_np = delta[:, 0, 0].numpy()
@@ -77,7 +80,7 @@ class CACLA:
         for k in range(int(np.nan_to_num(times, nan=0.0).max(initial=0))):
             chosen = col(times > k)
             step = self.actor.gradient(actor, x, lambda y, c=chosen: (y - target_a) * c)
-            actor -= self.cfg.alpha_actor * step
+            actor -= self.alpha_actor * step
         self.theta_actor[t] = actor
 
         self.sq_delta[idx] += delta_np**2

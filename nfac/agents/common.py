@@ -12,9 +12,21 @@ from nfac.nets import MLP
 INIT_SCALE = 0.1  # weights uniform in [-0.1, 0.1] (the original code)
 
 
-def stacked_init(net: MLP, rngs: list[np.random.Generator], scale: float = INIT_SCALE):
-    """Parameters ``[n, D]``, row p drawn from agent p's own init RNG."""
-    return torch.stack([net.init(r, scale) for r in rngs])
+def stacked_init(net: MLP, rngs: list[np.random.Generator], scale: float | None = None):
+    """Parameters ``[n, D]``, row p drawn from agent p's own init RNG: uniform in
+    [-scale, scale], by default the original's [-0.1, 0.1] (or its LeCun init for LeCun nets)."""
+    if scale is None and net.lecun:
+        return torch.stack([net.init_lecun(r) for r in rngs])
+    return torch.stack([net.init(r, INIT_SCALE if scale is None else scale) for r in rngs])
+
+
+def networks(cfg, obs_dim: int) -> tuple[MLP, MLP]:
+    """The actor (tanh output in [-1, 1]) and the critic (linear output) of an agent."""
+    shape = {"lecun": cfg.lecun, "clip_derivative": cfg.clip_derivative}
+    return (
+        MLP(obs_dim, cfg.actor_hidden, 1, squash_output=True, **shape),
+        MLP(obs_dim, cfg.critic_hidden, 1, squash_output=False, **shape),
+    )
 
 
 def rows(idx: np.ndarray) -> torch.Tensor:

@@ -6,7 +6,9 @@ After each episode, on that episode's transitions only (on-policy):
      own output u where delta <= 0 (eq. 5; the second term can be switched off);
   2. critic second, fitted V iteration: targets r + gamma V_k(s') (1 - absorbing), fit V_{k+1} by
      iRprop- (optionally from a fresh initialisation), until the fit error settles twice in a row
-     or the iteration cap.
+     or the iteration cap. The critic kept is the last iterate, or (``critic_selection=best``,
+     the original's ``min_stochastic`` rule) the lowest-error one, the loop then also stopping
+     after more than 10 non-improving iterations or once the error is below the tolerance.
 Agents advance through these stages independently: every call of ``work`` runs one Rprop epoch
 for every agent fitting its actor and one for every agent fitting its critic, whatever iteration
 it is in, so nobody waits for the population's slowest fit.
@@ -17,14 +19,14 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from nfac.agents.common import Updates, rows, stacked_init
+from nfac.agents.common import Updates, networks, rows, stacked_init
 from nfac.buffer import EpisodeBuffer
 from nfac.config import AgentConfig
 from nfac.explore import Streams
 from nfac.fit import NONE, Fitting
-from nfac.nets import MLP
 
 CRITIC_RESTART_SCALE = 0.025  # "from scratch": critic weights uniform in [-0.025, 0.025]
+PATIENCE = 10  # critic_selection=best: stop after more than this many non-improving iterations
 
 
 class NFAC:
@@ -40,17 +42,25 @@ class NFAC:
         n = len(init_rngs)
         self.cfg, self.explore, self.init_rngs = cfg, explore, init_rngs
         self.streams = Streams(explore_rngs)
-        self.actor = MLP(obs_dim, cfg.actor_hidden, 1, squash_output=True)
-        self.critic = MLP(obs_dim, cfg.critic_hidden, 1, squash_output=False)
+        self.actor, self.critic = networks(cfg, obs_dim)
         self.theta_actor = stacked_init(self.actor, init_rngs)
         self.theta_critic = stacked_init(self.critic, init_rngs)
         self.buffer = EpisodeBuffer(n, capacity, obs_dim)
+        rules = {
+            "error": cfg.error_function,
+            "rprop": cfg.rprop,
+            "fann_convergence": cfg.fann_convergence,
+        }
         self.actor_fit = Fitting(
-            self.actor, n, capacity, cfg.actor_tolerance, cfg.actor_epochs, cfg.error_function
+            self.actor, n, capacity, cfg.actor_tolerance, cfg.actor_epochs, **rules
         )
         self.critic_fit = Fitting(
-            self.critic, n, capacity, cfg.critic_tolerance, cfg.critic_epochs, cfg.error_function
+            self.critic, n, capacity, cfg.critic_tolerance, cfg.critic_epochs, **rules
         )
+        # critic_selection=best: each agent's lowest-error iterate of the current update
+        self.best_critic = torch.zeros_like(self.theta_critic)
+        self.best_error = np.full(n, np.inf)
+        self.non_improving = np.zeros(n, dtype=np.int64)
         self.busy = np.zeros(n, dtype=bool)  # between the end of an episode and its update's end
         self.diverged = np.zeros(n, dtype=bool)
         self.iteration = np.zeros(n, dtype=np.int64)
@@ -81,10 +91,19 @@ class NFAC:
         improved = (target - v) > 0
         y = torch.where(improved, d["a"], d["u"])
         use = improved | torch.tensor(self.cfg.actor_on_nonpositive)
-        self.actor_fit.start(idx, d["s"], y, d["valid"] * use, self.buffer.length[idx])
+        self.actor_fit.start(
+            idx,
+            d["s"],
+            y,
+            d["valid"] * use,
+            self.buffer.length[idx],
+            keep_rprop=self.cfg.persist_actor_rprop,
+        )
         self.iteration[idx] = 0
         self.iteration_error[idx] = np.nan
         self.iteration_calm[idx] = 0
+        self.best_error[idx] = np.inf
+        self.non_improving[idx] = 0
 
     def _values(self, idx: np.ndarray, s: torch.Tensor) -> torch.Tensor:
         return self.critic.output(self.theta_critic[rows(idx)], s)
@@ -124,12 +143,29 @@ class NFAC:
             last = (self.iteration_calm[done] >= 2) | (
                 self.iteration[done] >= self.cfg.fitted_iterations
             )
+            if self.cfg.critic_selection == "best":
+                last |= self._keep_best(done, error)
             self._next_critic_iteration(done[~last])
             finished.append(self._stop(done[last]))
         return Updates.concat(finished) if finished else Updates.trivial(NONE)
 
+    def _keep_best(self, idx: np.ndarray, error: np.ndarray) -> np.ndarray:
+        """The original's ``min_stochastic`` bookkeeping after a fitted iteration of agents
+        ``idx``: remember the iterate if its error is the lowest so far (ties included), count
+        the others; returns where it stops the loop (more than 10 non-improving iterations, or
+        the error below the tolerance from the third iteration on)."""
+        better = error <= self.best_error[idx]
+        self.best_critic[rows(idx[better])] = self.theta_critic[rows(idx[better])]
+        self.best_error[idx] = np.where(better, error, self.best_error[idx])
+        self.non_improving[idx] = np.where(better, 0, self.non_improving[idx] + 1)
+        below = (error < self.cfg.iteration_tolerance) & (self.iteration[idx] >= 3)
+        return (self.non_improving[idx] > PATIENCE) | below
+
     def _stop(self, idx: np.ndarray, diverged: bool = False) -> Updates:
         """End the update of agents ``idx`` (finished, or diverged and frozen from now on)."""
+        if self.cfg.critic_selection == "best" and not diverged and len(idx):
+            self.theta_critic[rows(idx)] = self.best_critic[rows(idx)]
+            self.iteration_error[idx] = self.best_error[idx]
         self.diverged[idx] |= diverged
         self.busy[idx] = False
         self.buffer.clear(idx)
