@@ -4,8 +4,9 @@ Each agent fits its own padded dataset toward its own targets and stops on its o
 changes by less than ``tolerance`` twice in a row, falls below ``tolerance``, or reaches the epoch
 cap. With ``fann_convergence`` the bookkeeping is FANN's and the original's ``Converger``: a tanh
 output's MSE is taken on halved errors (its range is 2), the below-tolerance stop is only checked
-from the third epoch, and the cap allows one more epoch. Only the agents still fitting are computed, padded to the longest dataset among them, so a
-batch costs the sum of its agents' epochs rather than P times the slowest. Losses are per agent
+from the third epoch, and the cap allows one more epoch. Only the agents still fitting are
+computed, padded to the longest dataset among them, so a batch costs the sum of its agents'
+epochs rather than P times the slowest. Losses are per agent
 (sums over its own samples), never averaged across agents.
 
 The fitting agents' rows (data, parameters, Rprop state) are gathered into compact working sets
