@@ -3,6 +3,8 @@ defaults:
   - env: acrobot
   - agent: nfac
   - optional per_world@agent: ${agent}-${env}  # per-world defaults where the worlds differ
+  - preset: default  # or original: the authors' code as it ran (conf/preset/, docs/fidelity.md)
+  - optional preset_agent@agent: ${preset}/${agent}-${env}  # the preset's agent settings
   - optional tuned@agent: ${agent}-${env}  # written by nfac-tune; wins over the defaults
   - _self_
 

@@ -7,7 +7,9 @@
 defaults:
   - env: acrobot
   - agent: nfac
-  - optional per_world@agent: ${agent}-${env}  # the same defaults nfac-train starts from
+  - optional per_world@agent: ${agent}-${env}
+  - preset: default  # or original: the authors' code as it ran (conf/preset/, docs/fidelity.md)
+  - optional preset_agent@agent: ${preset}/${agent}-${env}  # the preset's agent settings  # the same defaults nfac-train starts from
   - _self_
 
 study: ${agent.name}-${env.name}  # the study's name in its storage

@@ -188,3 +188,22 @@ def _build(cls: type, values: dict[str, Any], prefix: str):
 def from_dict(values: dict[str, Any]) -> TrainConfig:
     """A validated ``TrainConfig`` from plain nested dicts (e.g. a resolved Hydra config)."""
     return _build(TrainConfig, dict(values), "").validate()
+
+
+def compose(agent: str, world: str, *overrides: str) -> TrainConfig:
+    """A run's validated config, composed exactly as ``nfac-train`` composes it: the agent's
+    defaults, ``conf/per_world/``, the preset's settings, ``conf/tuned/``, then ``overrides`` in
+    Hydra's ``key=value`` syntax, e.g. ``compose("nfac", "acrobot", "preset=original",
+    "agent.gamma=0.9", "population=16")``."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import OmegaConf
+
+    args = [f"agent={agent}", f"env={world}", *overrides]
+    if GlobalHydra.instance().is_initialized():  # inside a Hydra app: its search path holds conf/
+        cfg = hydra_compose("train", overrides=args)
+    else:
+        with initialize_config_module("conf", version_base="1.3"):
+            cfg = hydra_compose("train", overrides=args)
+    return from_dict(OmegaConf.to_container(cfg, resolve=True))

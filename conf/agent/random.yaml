@@ -1,2 +1,4 @@
-# Uniform random actions: the baseline curve.
+# Uniform random actions: the baseline curve, each held for decision_each physics steps (the
+# original's random agent shared the control period of the agents it was compared with).
 name: random
+decision_each: 1

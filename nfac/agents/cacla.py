@@ -6,8 +6,9 @@ At every decision step, with the critic before its update:
   actor:  if delta > 0, one SGD step on (pi(s) - a)^2 / 2 toward the executed action a with rate
           alpha_actor; CACLA+Var makes that ceil(delta / sqrt(var)) steps, with the running
           variance var <- (1 - beta) var + beta delta^2 (initially 1).
-With ``alpha_per_connection`` (the original code) each rate is divided by the number of weights
-of its network.
+With ``alpha_per_connection`` the rates are the original code's: each divided by the number of
+weights of its network, and the actor's halved again, because FANN halves the error of a tanh
+output (its range is 2) before back-propagating it.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ class CACLA:
         self.streams = Streams(explore_rngs)
         self.actor, self.critic = networks(cfg, obs_dim)
         per = cfg.alpha_per_connection
-        self.alpha_actor = cfg.alpha_actor / (self.actor.size if per else 1)
+        self.alpha_actor = cfg.alpha_actor / (2 * self.actor.size if per else 1)
         self.alpha_critic = cfg.alpha_critic / (self.critic.size if per else 1)
         self.theta_actor = stacked_init(self.actor, init_rngs)
         self.theta_critic = stacked_init(self.critic, init_rngs)

@@ -1,0 +1,3 @@
+defaults:
+  - original/cacla@_here_
+  - _self_

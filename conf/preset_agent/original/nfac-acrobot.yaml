@@ -1,0 +1,3 @@
+defaults:
+  - original/nfac@_here_
+  - _self_
