@@ -39,8 +39,8 @@ def main() -> None:
     parser.add_argument("--cartpole", type=int, nargs="*", default=[1, 2, 4, 10])
     args = parser.parse_args()
     print(
-        f"| world | decision_each | runs x episodes | goals per episode | median best-so-far "
-        f"| paper |"
+        "| world | decision_each | runs x episodes | goals per episode | median best-so-far "
+        "| paper |"
     )
     print("|---|---|---|---|---|---|")
     for de in args.acrobot:

@@ -261,7 +261,7 @@ def test_a_transitions_input_s_is_the_previous_transitions_s2():
     run.agent.observe = lambda idx, s, u, a, r, d, s2, ab: seen.append((s.copy(), s2.copy()))
     for _ in range(3):
         run._decide(target=1)
-    for (_, s2), (s, _) in zip(seen, seen[1:]):
+    for (_, s2), (s, _) in zip(seen[:-1], seen[1:], strict=True):
         np.testing.assert_array_equal(s, s2)
     assert seen[2][0][0, -1] == pytest.approx(2 / 500)  # time input after two steps
 
