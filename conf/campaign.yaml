@@ -7,6 +7,7 @@ defaults:
   - campaign: quick
   - _self_
 
+preset: null  # default | original (the authors' code as it ran); null: the campaign's own
 out: runs/${campaign.name}  # the campaign directory: manifest.json, chunks/*.parquet
 checkpoint_every: 50  # episodes between checkpoints of a running chunk
 fresh: false  # true: delete the directory's results and start the campaign again

@@ -38,7 +38,7 @@ from tqdm import tqdm
 from tqdm.contrib.logging import logging_redirect_tqdm
 
 from nfac.cli import fail, preflight
-from nfac.config import AGENTS, WORLDS, ConfigError, TrainConfig, from_dict
+from nfac.config import AGENTS, PRESETS, WORLDS, ConfigError, TrainConfig, from_dict
 from nfac.results import config_hash, manifest, provenance, write_json
 from nfac.workers import Chunk, ChunkResult, paths, run_chunk, seed_text
 
@@ -108,17 +108,21 @@ def _seeds(run: dict) -> list[int]:
 def define(spec: dict[str, Any]) -> Campaign:
     """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict).
 
-    Each run's config: the agent's defaults, then per-world defaults, then tuned configs (all via
-    Hydra's config groups, as ``nfac-train`` composes them), then the definition's
-    ``overrides`` for the agent, then for ``<agent>-<world>``."""
-    known = ("name", "seed", "seeds", "agents", "worlds", "episodes", "chunk_size", "overrides")
+    Each run's config: the agent's defaults, then per-world defaults, then the ``preset``'s
+    settings, then tuned configs (all via Hydra's config groups, as ``nfac-train`` composes
+    them), then the definition's ``overrides`` for the agent, then for ``<agent>-<world>``."""
+    known = (
+        *("name", "preset", "seed", "seeds", "agents", "worlds", "episodes", "chunk_size"),
+        "overrides",
+    )
     unknown = sorted(set(spec) - set(known))
     if unknown:
         raise CampaignError(f"unknown campaign setting {unknown[0]}; known: {', '.join(known)}")
     name, seed, seeds = spec.get("name"), spec.get("seed", 0), spec.get("seeds")
     agents, worlds = list(spec.get("agents") or []), list(spec.get("worlds") or [])
     episodes, overrides = dict(spec.get("episodes") or {}), dict(spec.get("overrides") or {})
-    chunk_size = spec.get("chunk_size", 25)
+    chunk_size, preset = spec.get("chunk_size", 25), spec.get("preset", "default")
+    _require(preset in PRESETS, "preset", preset, f"one of {', '.join(PRESETS)}")
     _require(isinstance(name, str) and name.strip() != "", "campaign.name", name, "a name")
     _require(_is_int(seed) and seed >= 0, "campaign.seed", seed, "an integer >= 0")
     _require(_is_int(seeds) and seeds >= 1, "campaign.seeds", seeds, "an integer >= 1")
@@ -140,7 +144,11 @@ def define(spec: dict[str, Any]) -> Campaign:
     for agent in agents:
         for world in worlds:
             plain = compose_run(
-                agent, world, overrides.get(agent), overrides.get(f"{agent}-{world}")
+                agent,
+                world,
+                overrides.get(agent),
+                overrides.get(f"{agent}-{world}"),
+                preset=preset,
             )
             plain.update(seed=seed, population=seeds, episodes=episodes[world])
             try:
@@ -150,12 +158,15 @@ def define(spec: dict[str, Any]) -> Campaign:
     return Campaign.of(name, configs, chunk_size)
 
 
-def compose_run(agent: str, world: str, *overrides: dict | None) -> dict[str, Any]:
-    """``conf/train.yaml`` for this agent and world, with dict overrides merged on top."""
+def compose_run(
+    agent: str, world: str, *overrides: dict | None, preset: str = "default"
+) -> dict[str, Any]:
+    """``conf/train.yaml`` for this agent, world and preset, with dict overrides merged on
+    top."""
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
 
-    args = [f"agent={agent}", f"env={world}"]
+    args = [f"agent={agent}", f"env={world}", f"preset={preset}"]
     if GlobalHydra.instance().is_initialized():  # inside nfac-campaign: Hydra is set up
         cfg = compose("train", overrides=args)
     else:
@@ -491,6 +502,8 @@ def _main(cfg: DictConfig) -> None:
     prog = "nfac-campaign"
     try:
         spec = OmegaConf.to_container(cfg.campaign, resolve=True)
+        if cfg.preset is not None:  # nfac-campaign preset=original: wins over the definition's
+            spec["preset"] = cfg.preset
         campaign = define(spec)
         failures = run_campaign(
             campaign,

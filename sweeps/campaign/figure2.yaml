@@ -1,6 +1,7 @@
 # Figure 2 of Zimmer et al. (2016): NFAC, CACLA and random, 150 runs each, on both worlds.
 # Meta-parameters: conf/tuned/<agent>-<world>.yaml where nfac-tune wrote one, else the defaults.
 name: figure2
+preset: original  # the authors' code as it ran (docs/fidelity.md); default: this platform's
 seed: 0  # runs use seeds seed .. seed + seeds - 1, the same for every agent and world
 seeds: 150
 agents: [nfac, cacla, random]
