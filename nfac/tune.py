@@ -561,7 +561,7 @@ def tune_config(plain: dict[str, Any], fixed_names: Sequence[str] = ()) -> TuneC
     """A ``TuneConfig`` from the resolved Hydra config; ``fixed_names``: agent settings set on the
     command line, held fixed for the study (and dropped from its space)."""
     plain = dict(plain)
-    run_keys = ("env", "agent", "seed", "population", "episodes", "threads")
+    run_keys = ("env", "agent", "preset", "seed", "population", "episodes", "threads")
     train = from_dict({k: plain.pop(k) for k in run_keys if k in plain})
     fixed = {n: getattr(train.agent, n) for n in fixed_names}
     space = load_space(str(plain.pop("space", f"{train.agent.name}-{train.env.name}")))
