@@ -41,8 +41,9 @@ class Acrobot:
     lower_is_better = True  # the measure is steps to reach the goal
 
     def __init__(self, model: mujoco.MjModel):
-        # link lengths from the compiled geometry (box half-lengths along z)
-        self.lengths = 2.0 * model.geom_size[:, 2].copy()
+        # link lengths from the compiled geometry (box half-lengths along z); by name, because
+        # the MJCF also holds visual geoms (the floor)
+        self.lengths = np.array([2.0 * model.geom(g).size[2] for g in ("link1", "link2")])
         self.reach = 2.0 * self.lengths.sum()  # tip travel from hanging to upright: 1.2 m
 
     def start(self, rngs: list[np.random.Generator], nq: int, nv: int):
