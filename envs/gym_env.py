@@ -72,9 +72,11 @@ class NfacEnv(gym.Env):
         return out.obs[0], float(out.reward[0]), bool(out.terminated[0]), bool(out.truncated[0]), {}
 
     def render(self) -> np.ndarray | None:
-        """The current frame (``rgb_array``: ``[height, width, 3]`` uint8), or a window (``human``)."""
+        """The frame (``rgb_array``: ``[height, width, 3]`` uint8), or a window (``human``)."""
         if self.render_mode is None:
-            gym.logger.warn("render() needs a render_mode, e.g. gym.make(id, render_mode='rgb_array')")
+            gym.logger.warn(
+                "render() needs a render_mode, e.g. gym.make(id, render_mode='rgb_array')"
+            )
             return None
         if self._renderer is None:
             from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer

@@ -112,8 +112,14 @@ class NfacVectorEnv(VectorEnv):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             self._ended = ended
         elif ended.any():  # SAME_STEP
-            final = np.empty(self.num_envs, dtype=object)
-            final[ended] = list(self._obs[ended])
-            infos = {"final_obs": final, "_final_obs": ended.copy()}
+            final = np.full(self.num_envs, None, dtype=object)  # Gymnasium's layout
+            for i in np.flatnonzero(ended):
+                final[i] = self._obs[i].copy()
+            infos = {
+                "final_obs": final,
+                "_final_obs": ended,
+                "final_info": {},
+                "_final_info": ended,
+            }
             self._obs[ended] = self.worlds.reset(np.flatnonzero(ended))
         return self._obs.copy(), rewards, terminated, truncated, infos

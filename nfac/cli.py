@@ -11,6 +11,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
+from nfac import policy
 from nfac.config import ConfigError, TrainConfig, from_dict
 from nfac.loop import PopulationRun
 from nfac.results import manifest, write_json, write_parquet
@@ -61,6 +62,7 @@ def run_population(cfg: TrainConfig, out: Path, plain: dict) -> None:
         df = run.run(progress)
     write_parquet(df, out / "results.parquet")
     write_json(manifest(plain, cfg.seeds), out / "manifest.json")
+    policy.save(out / policy.FILE, run.agent, cfg, run.seeds)  # for nfac-video
     last = df[df.episode == df.groupby("seed").episode.transform("max")]
     q = np.percentile(last.best, [25, 50, 75])
     print(

@@ -31,7 +31,7 @@
   </default>
   <worldbody>
     <light name="key" pos="0.3 -1.5 2" dir="-0.1 0.6 -1" diffuse="0.7 0.7 0.7"/>
-    <camera name="side" pos="0 -1.25 0.2" xyaxes="1 0 0 0 0 1" fovy="45"/>
+    <camera name="side" pos="0 -1.1 0.35" xyaxes="1 0 0 0 0.25 1" fovy="45"/>
     <geom name="floor" type="plane" size="2 2 0.05" material="floor" mass="0"/>
     <geom name="rail" pos="0 0 0.002" size="0.55 0.004 0.002" material="rail" mass="0"/>
     <geom name="stop_left" pos="-0.55 0 0.015" size="0.005 0.01 0.015" material="stop" mass="0"/>

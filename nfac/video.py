@@ -1,0 +1,157 @@
+"""``nfac-video``: a GIF, MP4 or filmstrip of a trained policy playing one episode.
+
+The policy is a run directory's ``policy.npz`` (written by ``nfac-train``); the episode is the
+greedy actor (no exploration) in the Gymnasium env, reset with the seed's number, drawn by
+Gymnasium's MuJoCo renderer. Without a display, rendering defaults to EGL (``MUJOCO_GL=egl``);
+``MUJOCO_GL=osmesa`` works where the ``libosmesa6`` package is installed (docs/rendering.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+FORMATS = (".gif", ".mp4", ".png")
+EXAMPLES = """examples:
+  nfac-video outputs/train/cartpole-nfac/2026-01-01_12-00-00 -o cartpole.gif
+  nfac-video RUN --seed 3 -o seed3.mp4          (MP4 needs: pip install 'nfac-platform[video]')
+  nfac-video RUN -o RUN/filmstrip.png --frames 6   (a still strip; nfac-report embeds it)
+headless: MUJOCO_GL=egl (the default without a display) or MUJOCO_GL=osmesa (apt libosmesa6)."""
+
+
+def best_seed(run: Path, seeds: np.ndarray, lower_is_better: bool) -> int:
+    """The seed whose last 10 episodes were best on average (ties: the lowest seed); without
+    results, the first seed."""
+    import pandas as pd
+
+    results = run / "results.parquet"
+    if not results.is_file():
+        return int(seeds[0])
+    df = pd.read_parquet(results, columns=["seed", "episode", "steps"])
+    df = df[df.seed.isin(seeds)]
+    last = df[df.episode > df.groupby("seed").episode.transform("max") - 10]
+    score = last.groupby("seed").steps.mean()
+    score = score if lower_is_better else -score
+    return int(score.sort_index().idxmin())
+
+
+def play(policy, seed: int, every: int, size: tuple[int, int]) -> tuple[list[np.ndarray], dict]:
+    """Frames (one per ``every`` physics steps, the last always) of one greedy episode."""
+    from envs import NfacEnv
+
+    env = NfacEnv(
+        policy.world, policy.integrator, render_mode="rgb_array", width=size[0], height=size[1]
+    )
+    obs, _ = env.reset(seed=seed)
+    frames, steps, total, action = [env.render()], 0, 0.0, None
+    done = False
+    while not done:
+        if steps % policy.decision_each == 0:
+            action = policy.act(seed, obs)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        steps, total, done = steps + 1, total + reward, terminated or truncated
+        if steps % every == 0 or done:
+            frames.append(env.render())
+    env.close()
+    return frames, {"steps": steps, "return": total, "terminated": terminated}
+
+
+def filmstrip(frames: list[np.ndarray], n: int) -> np.ndarray:
+    """``n`` frames evenly spread over the episode, side by side with a thin gap."""
+    pick = np.linspace(0, len(frames) - 1, min(n, len(frames))).round().astype(int)
+    gap = np.full((frames[0].shape[0], 4, 3), 255, dtype=np.uint8)
+    parts = [p for i in pick for p in (frames[i], gap)][:-1]
+    return np.concatenate(parts, axis=1)
+
+
+def write(path: Path, frames: list[np.ndarray], fps: float, strip: int) -> None:
+    from PIL import Image
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".png":
+        Image.fromarray(filmstrip(frames, strip)).save(path)
+    elif path.suffix == ".gif":
+        images = [Image.fromarray(f) for f in frames]
+        images[0].save(path, save_all=True, append_images=images[1:], duration=1000 / fps, loop=0)
+    else:
+        import imageio.v2 as imageio  # the video extra: imageio + imageio-ffmpeg
+
+        imageio.mimwrite(path, frames, fps=fps, macro_block_size=8)
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(
+        prog="nfac-video",
+        description="Write a GIF, MP4 or filmstrip PNG of a trained policy from a run directory.",
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("run", type=Path, help="an nfac-train run directory (holds policy.npz)")
+    p.add_argument("--seed", default="best", help="a seed of the run, or best (default)")
+    p.add_argument("-o", "--out", type=Path, required=True, help="out.gif, out.mp4 or out.png")
+    p.add_argument("--every", type=int, default=4, help="physics steps per frame (default 4)")
+    p.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25)")
+    p.add_argument("--size", default="480x360", help="WIDTHxHEIGHT in pixels (default 480x360)")
+    p.add_argument("--frames", type=int, default=6, help="frames in a filmstrip (default 6)")
+    return p.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse(argv)
+    prog = "nfac-video"
+
+    def fail(message: str) -> None:
+        print(f"{prog}: error: {message}", file=sys.stderr)
+        sys.exit(2)
+
+    if args.out.suffix not in FORMATS:
+        fail(
+            f"unknown output format {args.out.suffix or args.out.name!r}; use {', '.join(FORMATS)}"
+        )
+    try:
+        size = tuple(int(v) for v in args.size.lower().split("x"))
+        assert len(size) == 2 and min(size) >= 16
+    except (ValueError, AssertionError):
+        fail(f"invalid --size {args.size!r}: must be WIDTHxHEIGHT, e.g. 480x360")
+    if args.every < 1 or args.fps <= 0 or args.frames < 1:
+        fail("--every, --fps and --frames must be positive")
+    if args.out.suffix == ".mp4":
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError:
+            fail("MP4 needs imageio-ffmpeg: pip install 'nfac-platform[video]' (or write a .gif)")
+    if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+        os.environ["MUJOCO_GL"] = "egl"  # before mujoco is imported: headless by default
+
+    from envs.tasks import TASKS
+    from nfac.policy import PolicyError, load
+
+    try:
+        policy = load(args.run)
+        if args.seed == "best":
+            seed = best_seed(args.run, policy.seeds, TASKS[policy.world].lower_is_better)
+        elif args.seed.lstrip("-").isdigit():
+            seed = int(args.seed)
+            policy.row(seed)
+        else:
+            fail(f"invalid --seed {args.seed!r}: must be a seed of the run or best")
+    except PolicyError as e:
+        fail(str(e))
+    try:
+        frames, info = play(policy, seed, args.every, size)
+    except Exception as e:  # no GL context: EGL/OSMesa missing, or no display for GLFW
+        backend = os.environ.get("MUJOCO_GL", "glfw")
+        fail(
+            f"cannot render with MUJOCO_GL={backend} ({type(e).__name__}: {e}); headless, use "
+            "MUJOCO_GL=egl, or MUJOCO_GL=osmesa after apt-get install libosmesa6"
+        )
+    write(args.out, frames, args.fps, args.frames)
+    print(
+        f"{prog}: {policy.agent} on {policy.world}, seed {seed}: {info['steps']} steps, "
+        f"return {info['return']:.3g}{' (terminated)' if info['terminated'] else ''}; "
+        f"{len(frames)} frames -> {args.out}"
+    )

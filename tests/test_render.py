@@ -1,0 +1,130 @@
+"""Watching the worlds: Gymnasium rendering, RecordVideo, and videos of a trained policy."""
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.wrappers import RecordVideo
+from PIL import Image
+
+import envs  # noqa: F401  (registers the Gymnasium ids)
+from nfac.cli import compose_train
+from nfac.loop import PopulationRun
+from nfac.policy import FILE, PolicyError, load, save
+from nfac.video import main as nfac_video
+
+IDS = ["nfac/Acrobot-v0", "nfac/Cartpole-v0"]
+
+
+@pytest.fixture(scope="module")
+def gl():
+    """Skip (with the reason) where no GL context can be made, e.g. no libEGL installed."""
+    try:
+        mujoco.GLContext(16, 16).free()
+    except Exception as e:
+        pytest.skip(f"no OpenGL context for MuJoCo ({e}); see docs/rendering.md")
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_rgb_array_frames_show_the_world_moving(gl, env_id):
+    env = gym.make(env_id, render_mode="rgb_array", width=160, height=120)
+    assert "rgb_array" in env.metadata["render_modes"] and env.metadata["render_fps"] == 100
+    env.reset(seed=0)
+    first = env.render()
+    assert first.shape == (120, 160, 3) and first.dtype == np.uint8
+    assert first.std() > 5  # a lit scene with a floor and coloured bodies, not a black frame
+    for _ in range(40):
+        _, _, term, trunc, _ = env.step(np.array([1.0]))
+        if term or trunc:
+            break
+    moved = env.render()
+    assert np.abs(moved.astype(int) - first.astype(int)).sum() > 0  # the bodies moved on screen
+    env.close()
+
+
+def test_render_mode_is_checked():
+    with pytest.raises(ValueError, match="unknown render_mode 'ascii'"):
+        envs.NfacEnv("acrobot", render_mode="ascii")
+
+
+def test_record_video_writes_an_episode(gl, tmp_path):
+    env = gym.make(IDS[1], render_mode="rgb_array", width=96, height=64)
+    env = RecordVideo(env, str(tmp_path / "videos"), episode_trigger=lambda e: e == 0)
+    env.reset(seed=1)
+    done = False
+    while not done:
+        _, _, term, trunc, _ = env.step(np.array([0.5]))
+        done = term or trunc
+    env.close()
+    videos = list((tmp_path / "videos").glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    """A tiny CACLA run on Cartpole with its policy file, as nfac-train writes it."""
+    cfg, _ = compose_train(["env=cartpole", "agent=cacla", "population=3", "episodes=3"])
+    run = PopulationRun(cfg)
+    df = run.run()
+    out = tmp_path_factory.mktemp("run")
+    df.to_parquet(out / "results.parquet")
+    assert save(out / FILE, run.agent, cfg, run.seeds)
+    return run, out
+
+
+def test_policy_file_rebuilds_each_seeds_actor(trained):
+    run, out = trained
+    policy = load(out)
+    assert (policy.agent, policy.world) == ("cacla", "cartpole")
+    np.testing.assert_array_equal(policy.seeds, [0, 1, 2])
+    obs = np.random.default_rng(0).normal(size=(3, 4))
+    u, _ = run.agent.act(np.arange(3), obs)
+    for p, seed in enumerate(policy.seeds):
+        np.testing.assert_allclose(policy.act(int(seed), obs[p]), [u[p]], rtol=0, atol=1e-12)
+    with pytest.raises(PolicyError, match="seed 7 is not in this run"):
+        policy.row(7)
+
+
+def test_policy_files_never_unpickle(tmp_path):
+    np.savez(tmp_path / FILE, format=np.int64(1), agent=np.array([{"x": 1}], dtype=object))
+    with pytest.raises(PolicyError, match="not a readable policy file"):
+        load(tmp_path)
+    with pytest.raises(PolicyError, match="no policy.npz"):
+        load(tmp_path / "elsewhere")
+
+
+def test_random_agent_has_no_policy(tmp_path):
+    cfg, _ = compose_train(["env=cartpole", "agent=random", "population=1", "episodes=1"])
+    run = PopulationRun(cfg)
+    assert not save(tmp_path / FILE, run.agent, cfg, run.seeds)
+    assert not (tmp_path / FILE).exists()
+
+
+def test_nfac_video_writes_gif_and_filmstrip(gl, trained, tmp_path, capsys):
+    _, run_dir = trained
+    gif = tmp_path / "best.gif"
+    nfac_video([str(run_dir), "-o", str(gif), "--size", "80x60", "--every", "2"])
+    said = capsys.readouterr().out
+    assert "cacla on cartpole, seed" in said
+    with Image.open(gif) as im:
+        assert im.size == (80, 60) and im.n_frames > 2
+    strip = tmp_path / "strip.png"
+    nfac_video([str(run_dir), "--seed", "2", "-o", str(strip), "--size", "80x60", "--frames", "3"])
+    with Image.open(strip) as im:
+        assert im.size == (3 * 80 + 2 * 4, 60)
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["-o", "x.avi"], "unknown output format '.avi'"),
+        (["-o", "x.gif", "--seed", "99"], "seed 99 is not in this run"),
+        (["-o", "x.gif", "--size", "big"], "invalid --size 'big'"),
+    ],
+)
+def test_nfac_video_bad_input_is_one_line(trained, tmp_path, capsys, args, message):
+    _, run_dir = trained
+    with pytest.raises(SystemExit) as exit_:
+        nfac_video([str(run_dir), *[str(tmp_path / a) if a.endswith(".gif") else a for a in args]])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exit_.value.code == 2 and len(err) == 1 and message in err[0], err
