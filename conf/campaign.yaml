@@ -8,6 +8,7 @@ defaults:
   - _self_
 
 out: runs/${campaign.name}  # the campaign directory: manifest.json, chunks/*.parquet
+                           # (under -m: each sweep point's own directory, see hydra.sweep)
 checkpoint_every: 50  # episodes between checkpoints of a running chunk
 fresh: false  # true: delete the directory's results and start the campaign again
 backend: loky  # loky (local processes) | dask | ray | sequential (in this process)
@@ -19,8 +20,16 @@ progress: true  # the overall bar (runs, agent-episodes/s, ETA)
 hydra:
   searchpath:
     - pkg://sweeps  # campaign definitions live in sweeps/campaign/
+  job:
+    name: nfac-campaign  # the log file: <out>/nfac-campaign.log
+    config:
+      override_dirname:  # settings that do not change the results do not name a sweep point
+        exclude_keys: [workers, backend, progress, checkpoint_every, dask.scheduler_address]
   run:
-    dir: ${out}  # Hydra's record (.hydra/) and the log (campaign.log) beside the results
+    dir: ${out}  # Hydra's record (.hydra/) and the log (nfac-campaign.log) beside the results
+  sweep:  # nfac-campaign -m campaign.seeds=8,16: one campaign directory per point, unless out=
+    dir: multirun/campaign/${campaign.name}/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra:job.num}-${hydra:job.override_dirname}
   help:
     app_name: nfac-campaign
     template: |-
@@ -30,9 +39,13 @@ hydra:
         nfac-campaign campaign=figure2 workers=2       the paper's Figure 2 campaign
         nfac-campaign backend=dask dask.scheduler_address=tcp://head:8786
         nfac-campaign campaign.seeds=30 campaign.worlds=[cartpole] out=runs/mine
+        nfac-campaign -m campaign.seeds=8,16       a sweep: one campaign directory per point
 
       Campaigns (campaign=NAME): figure2, quick, defined in sweeps/campaign/NAME.yaml.
-      Rerun the same command to resume; a changed config is refused unless fresh=true.
+      Rerun the same command to resume; a campaign grows by more seeds (campaign.seeds=16 after
+      8: the new seeds' chunks are added, the old ones kept); any other change is refused unless
+      fresh=true. Piped or under SLURM, progress is a log line a minute (no bar frames).
+      Tab completion: eval "$$(nfac-campaign -sc install=bash)"
 
       == Config ==
       $CONFIG

@@ -13,6 +13,37 @@ threads: 1
 progress: true
 
 hydra:
+  job:
+    name: nfac-train  # the log file is <run dir>/nfac-train.log
+  help:
+    app_name: nfac-train
+    template: |-
+      nfac-train: train a population of seeds of one agent on one world; write results.parquet,
+      manifest.json and policy.npz (the final actors, for nfac-video) into the run directory.
+
+        nfac-train                                          NFAC on Acrobot, 16 seeds, 300 episodes
+        nfac-train env=cartpole agent=cacla seed=0 population=8 episodes=100
+        nfac-train agent=cacla agent.alpha_actor=0.05 agent.variance=true
+        nfac-train -m env=acrobot,cartpole agent=nfac,cacla hydra/launcher=joblib
+        nfac-train -m hydra/launcher=slurm hydra.launcher.partition=cpu seed=0,16,32
+        nfac-train --cfg job agent=cacla                   show the composed config, run nothing
+
+      Settings (KEY=VALUE; `--cfg job` shows every agent key with its value):
+        env=acrobot|cartpole      the world (conf/env/)
+        agent=nfac|cacla|random   the learner (conf/agent/); agent.KEY=VALUE sets one of its keys
+        seed=0                    the population trains seeds seed .. seed + population - 1
+        population=16             seeds trained together in this process
+        episodes=300              learning episodes per seed
+        threads=1                 torch threads of this process
+        progress=true             a bar on a terminal; piped or under SLURM, a log line a minute
+        env.integrator=euler|rk4  env.exploration=epsilon_greedy|gaussian
+        agent.gamma, agent.actor_hidden, agent.critic_hidden, agent.decision_each (action repeat),
+        agent.epsilon / agent.sigma (exploration), and the agent's own keys (`--cfg job`)
+
+      Output: outputs/train/<env>-<agent>/<time>/ (a run), multirun/train/<time>/<n>-<env>-<agent>/
+      (a -m sweep). Then: nfac-report <dirs>, nfac-video <run dir> -o run.gif.
+      Tab completion: eval "$$(nfac-train -sc install=bash)"
+      $FLAGS_HELP
   run:
     dir: outputs/train/${env.name}-${agent.name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

@@ -41,6 +41,42 @@ export: tuned  # tuned: conf/tuned/<agent>-<world>.yaml, picked up by nfac-train
 progress: true
 
 hydra:
+  job:
+    name: nfac-tune  # the log file is <out>/hydra/<time>/nfac-tune.log
+  help:
+    app_name: nfac-tune
+    template: |-
+      nfac-tune: an Optuna study of one agent's meta-parameters on one world.
+
+        nfac-tune env=cartpole agent=nfac trials=12 population=4 episodes=40
+        nfac-tune env=cartpole agent=cacla workers=2 storage=journal    local workers share a study
+        nfac-tune ... storage=postgresql://user:pw@host/db               several machines share it
+        nfac-tune ... agent.actor_epochs=300                  held fixed: not tuned in this study
+        nfac-tune ... export=null                             keep the defaults as they are
+
+      Rerun the same command to resume: the study name and storage identify it.
+      Settings (KEY=VALUE):
+        env=acrobot|cartpole, agent=nfac|cacla   what is tuned (conf/env/, conf/agent/)
+        study=<agent>-<world>      the study's name in its storage
+        space=<agent>-<world>      sweeps/spaces/<space>.yaml, or a path to a .yaml search space
+        out=runs/tune/<study>      plots/, tuning_summary.json, the study file
+        storage=sqlite             sqlite: <out>/study.db (one process) | journal: <out>/journal.log
+                                   (local workers) | a path ending in .log | an RDB URL
+        trials=12                  the study's budget, earlier sessions and other workers included
+        workers=1                  local worker processes (needs storage=journal or an RDB URL)
+        seed=0, population=4       every trial trains seeds seed .. seed + population - 1
+        episodes=40                learning episodes per trial
+        report_every=10            the pruner sees the score every so many episodes
+        sampler.startup_trials=5   random trials before TPE; sampler.seed=null (int: repeatable)
+        pruner.name=median|none    pruner.startup_trials=3, pruner.warmup_episodes=10
+        reevaluate.top=3           the best trials rerun on fresh seeds (reevaluate.seed,
+                                   reevaluate.population); the best of them is exported
+        baseline=true              the first trial runs the agent's defaults (the yardstick)
+        export=tuned               tuned: conf/tuned/<agent>-<world>.yaml | a .yaml path | null
+        threads=1, progress=true
+
+      Tab completion: eval "$$(nfac-tune -sc install=bash)"
+      $FLAGS_HELP
   run:
     dir: ${out}/hydra/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

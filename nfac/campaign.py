@@ -33,12 +33,16 @@ from typing import Any
 
 import hydra
 import joblib
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
-from tqdm import tqdm
 from tqdm.contrib.logging import logging_redirect_tqdm
 
+from nfac import campaign_changes as changes
+from nfac import completion
 from nfac.cli import fail, preflight
 from nfac.config import AGENTS, WORLDS, ConfigError, TrainConfig, from_dict
+from nfac.progress import Progress
 from nfac.results import config_hash, manifest, provenance, write_json
 from nfac.workers import Chunk, ChunkResult, paths, run_chunk, seed_text
 
@@ -74,6 +78,9 @@ class Campaign:
     name: str
     runs: dict[str, dict]
     chunk_size: int = 25
+    # seed counts the campaign had before it grew: each growth's new seeds get chunks of their
+    # own, so the chunks (and files) of the earlier seeds stay as they were
+    segments: tuple[int, ...] = ()
 
     @classmethod
     def of(cls, name: str, configs: list[TrainConfig], chunk_size: int = 25) -> Campaign:
@@ -94,10 +101,15 @@ class Campaign:
         out = []
         for key, run in self.runs.items():
             seeds = _seeds(run)
-            width = max(3, len(str(seeds[-1])))
-            for i in range(0, len(seeds), self.chunk_size):
-                part = tuple(seeds[i : i + self.chunk_size])
-                out.append(Chunk(f"{key}-{part[0]:0{width}d}-{part[-1]:0{width}d}", run, part))
+            bounds = [b for b in self.segments if b < len(seeds)] + [len(seeds)]
+            width = max(3, len(str(seeds[bounds[0] - 1])))  # the first size names the files
+            start = 0
+            for end in bounds:
+                for i in range(start, end, self.chunk_size):
+                    part = tuple(seeds[i : min(i + self.chunk_size, end)])
+                    name = f"{key}-{part[0]:0{width}d}-{part[-1]:0{width}d}"
+                    out.append(Chunk(name, run, part))
+                start = end
         return out
 
 
@@ -193,8 +205,9 @@ def claimed(out: Path) -> Iterator[None]:
         yield
 
 
-def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any]) -> None:
-    """Start, resume (same config only) or restart (``fresh``) the campaign in ``out``."""
+def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any]) -> Campaign:
+    """Start, resume (same config only), grow (more seeds, nothing else changed) or restart
+    (``fresh``) the campaign in ``out``; returns the campaign with its recorded growth."""
     path = out / "manifest.json"
     config = campaign.config()
     if fresh:
@@ -207,12 +220,9 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
     if path.is_file():
         record = json.loads(path.read_text())
         if record.get("config_hash") != config_hash(config):
-            where = _difference(record.get("config", {}), config) or "the config"
-            raise CampaignError(
-                f"{out} holds a campaign with a different config ({where} changed); "
-                "pass fresh=true to delete its results and start again, or choose another out="
-            )
+            _grow(out, record, campaign, session)
         _warn_provenance(record)
+        campaign = dataclasses.replace(campaign, segments=tuple(record.get("seed_segments", [])))
     elif list((out / "chunks").glob("*.parquet")):
         raise CampaignError(
             f"{out}/chunks holds results but there is no manifest.json; "
@@ -223,17 +233,31 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
     # The manifest keeps the first session's provenance; every session is listed under it.
     record["sessions"] = [*record.get("sessions", []), session]
     write_json(record, path)
+    return campaign
 
 
-def _difference(a: Any, b: Any, prefix: str = "") -> str | None:
-    """The first dotted key where two configs differ."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        for key in sorted(set(a) | set(b), key=str):
-            found = _difference(a.get(key), b.get(key), f"{prefix}{key}.")
-            if found:
-                return found
-        return None
-    return None if a == b else prefix.rstrip(".") or None
+def _grow(out: Path, record: dict[str, Any], campaign: Campaign, session: dict) -> None:
+    """Accept more seeds (recorded in the manifest); refuse any other change, in user's terms."""
+    old, config = record.get("config", {}), campaign.config()
+    before = changes.growth(old, config)
+    if before is None:
+        raise CampaignError(
+            f"{out} holds a campaign with a different config ({changes.explain(old, config)}); "
+            "pass fresh=true to delete its results and start again, or choose another out="
+        )
+    after = len(campaign.seeds())
+    log.info(
+        "campaign %s grows from %d to %d seeds; the old chunks are kept",
+        campaign.name,
+        before,
+        after,
+    )
+    record.update(config=config, config_hash=config_hash(config), seeds=campaign.seeds())
+    record["seed_segments"] = [*record.get("seed_segments", []), before]
+    record["growth"] = [
+        *record.get("growth", []),
+        {"from_seeds": before, "to_seeds": after, "started": session["started"]},
+    ]
 
 
 def _warn_provenance(old: dict[str, Any]) -> None:
@@ -319,14 +343,14 @@ def run_campaign(
     _check_backend(backend_name, workers)  # before touching the directory
     started = time.perf_counter()
     out = Path(out).resolve()  # workers may start elsewhere
-    chunks = campaign.chunks()
     with claimed(out), backend(backend_name, workers, scheduler_address) as where:
         session = {
             "started": datetime.now(UTC).isoformat(timespec="seconds"),
             "backend": where,
             **{k: provenance()[k] for k in ("git_commit", "hostname")},
         }
-        prepare(out, campaign, fresh, session)
+        campaign = prepare(out, campaign, fresh, session)
+        chunks = campaign.chunks()
         todo = [c for c in chunks if not paths(out, c.name)[0].is_file()]
         for c in chunks:  # a kill between a chunk's Parquet and its cleanup leaves these
             if c not in todo:
@@ -426,15 +450,13 @@ class _Bar:
         self.runs_done = sum(len(c.seeds) for c in chunks if c.name not in self.todo)
         self.base = sum(c.agent_episodes for c in chunks if c.name not in self.todo)
         self.failed = 0
-        self.bar = tqdm(
-            total=sum(c.agent_episodes for c in chunks),
+        # a bar on a terminal; piped or under SLURM, a plain log line a minute (nfac.progress)
+        self.bar = Progress(
+            sum(c.agent_episodes for c in chunks),
+            "agent-episodes",
+            enabled,
+            log,
             initial=self._count(),
-            unit="ep",
-            unit_scale=True,
-            desc="agent-episodes",
-            disable=not enabled,
-            dynamic_ncols=True,
-            mininterval=1.0 if sys.stderr.isatty() else 60.0,  # a log file gets a line a minute
         )
         self._postfix()
         self._stop = threading.Event()
@@ -471,12 +493,12 @@ class _Bar:
         return self.base + running
 
     def _update(self) -> None:
-        self.bar.update(max(0, self._count() - self.bar.n))
         self._postfix()
+        self.bar.update(max(0, self._count() - self.bar.n))
 
     def _postfix(self) -> None:
         failed = f", {self.failed} chunks failed" if self.failed else ""
-        self.bar.set_postfix_str(f"runs {self.runs_done}/{self.runs}{failed}")
+        self.bar.note(f"runs {self.runs_done}/{self.runs}{failed}")
 
     def _poll(self) -> None:
         while not self._stop.wait(1.0):
@@ -494,7 +516,7 @@ def _main(cfg: DictConfig) -> None:
         campaign = define(spec)
         failures = run_campaign(
             campaign,
-            cfg.out,
+            campaign_dir(cfg),
             backend_name=cfg.backend,
             workers=cfg.workers,
             scheduler_address=cfg.dask.scheduler_address,
@@ -515,7 +537,16 @@ def _main(cfg: DictConfig) -> None:
         sys.exit(1)
 
 
+def campaign_dir(cfg: DictConfig) -> str:
+    """``out``; under ``-m``, each sweep point's own directory unless ``out`` is swept or set."""
+    hc = HydraConfig.get()
+    given = any(o.split("=")[0].lstrip("+~") == "out" for o in hc.overrides.task)
+    if hc.mode == RunMode.MULTIRUN and not given:
+        return hc.runtime.output_dir
+    return cfg.out
+
+
 def main() -> None:
     """``nfac-campaign campaign=quick [workers=2] [backend=dask] [fresh=true]``"""
     preflight("nfac-campaign", "campaign")
-    _main()
+    completion.run(_main)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import sys
 from pathlib import Path
 
@@ -9,12 +10,14 @@ import hydra
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
-from tqdm import tqdm
 
-from nfac import policy
+from nfac import completion, policy
 from nfac.config import ConfigError, TrainConfig, from_dict
 from nfac.loop import PopulationRun
+from nfac.progress import Progress
 from nfac.results import manifest, write_json, write_parquet
+
+log = logging.getLogger("nfac.train")
 
 
 def fail(prog: str, message: str) -> None:
@@ -46,17 +49,11 @@ def run_population(cfg: TrainConfig, out: Path, plain: dict) -> None:
     """Train, then write ``results.parquet`` and ``manifest.json`` in ``out``."""
     n = cfg.population
     run = PopulationRun(cfg)
-    bar = tqdm(
-        total=n * cfg.episodes,
-        unit="ep",
-        disable=not cfg.progress,
-        dynamic_ncols=True,
-        desc=f"{cfg.agent.name} on {cfg.env.name}, {n} seeds",
-    )
+    bar = Progress(n * cfg.episodes, f"{cfg.agent.name} on {cfg.env.name}, {n} seeds", cfg.progress)
 
     def progress(done: int, at_goal: int) -> None:
+        bar.note(f"at goal {at_goal}/{n}")
         bar.update(done)
-        bar.set_postfix_str(f"at goal {at_goal}/{n}", refresh=False)
 
     with bar:
         df = run.run(progress)
@@ -65,7 +62,7 @@ def run_population(cfg: TrainConfig, out: Path, plain: dict) -> None:
     policy.save(out / policy.FILE, run.agent, cfg, run.seeds)  # for nfac-video
     last = df[df.episode == df.groupby("seed").episode.transform("max")]
     q = np.percentile(last.best, [25, 50, 75])
-    print(
+    log.info(  # logged, so that the run's own log file (nfac-train.log) holds it
         f"{cfg.agent.name} on {cfg.env.name}: best-so-far after {cfg.episodes} episodes, "
         f"quartiles {q[0]:g} / {q[1]:g} / {q[2]:g} over {n} seeds; "
         f"{int(df.diverged.any() and last.diverged.sum())} diverged; results in {out}"
@@ -102,4 +99,4 @@ def preflight(prog: str, config_name: str) -> None:
 def train() -> None:
     """``nfac-train env=acrobot agent=nfac seed=0 population=16 episodes=300``"""
     preflight("nfac-train", "train")
-    _train()
+    completion.run(_train)

@@ -662,4 +662,8 @@ def main() -> None:
 
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
     preflight("nfac-tune", "tune")
-    hydra.main(version_base="1.3", config_path="pkg://conf", config_name="tune")(_main)()
+    from nfac import completion
+
+    completion.run(
+        hydra.main(version_base="1.3", config_path="pkg://conf", config_name="tune")(_main)
+    )
