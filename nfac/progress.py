@@ -35,7 +35,7 @@ class Progress:
             disable=None if enabled else True,  # None: off without a TTY
             dynamic_ncols=True,
         )
-        self.total, self.desc, self.n, self.text = total, desc, initial, ""
+        self.total, self.desc, self.n, self.initial, self.text = total, desc, initial, initial, ""
         # plain lines only where a bar was wanted but there is no terminal to draw it on
         self.lines = enabled and self.bar.disable
         self.log = logger or logging.getLogger("nfac.progress")
@@ -63,7 +63,7 @@ class Progress:
         """``desc: 120/480 agent-episodes (25%), 3.1 min elapsed, ~9 min left; text``."""
         elapsed = (now or time.monotonic()) - self.started
         share = self.n / self.total if self.total else 1.0
-        rate = (self.n - self.bar.initial) / elapsed if elapsed > 0 else 0.0
+        rate = (self.n - self.initial) / elapsed if elapsed > 0 else 0.0
         left = (self.total - self.n) / rate / 60 if rate > 0 else float("nan")
         eta = f", ~{left:.0f} min left" if left == left else ""
         text = f"; {self.text}" if self.text else ""

@@ -261,7 +261,7 @@ def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1, proc.stderr
-    assert "different config (runs.random-cartpole.episodes changed)" in lines[0]
+    assert "different config (campaign.episodes.cartpole changed from 3 to 5)" in lines[0]
     assert "fresh=true" in lines[0]
     assert (out / "chunks" / "random-cartpole-000-001.parquet").is_file()  # left untouched
     second = Campaign.of("t", [cfg("random", 5)], chunk_size=2)

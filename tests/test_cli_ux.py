@@ -1,0 +1,97 @@
+"""What a Hydra user expects of the commands: help with examples and keys, completion without
+internal groups, the command's job name and its log file, and no bar frames in a piped log."""
+
+import subprocess
+import sys
+
+import pytest
+
+from nfac.completion import run as run_completing
+from nfac.progress import Progress
+
+COMMANDS = {
+    "nfac-train": "from nfac.cli import train; train()",
+    "nfac-tune": "from nfac.tune import main; main()",
+    "nfac-campaign": "from nfac.campaign import main; main()",
+}
+
+
+def command(prog, *args, cwd, env=None):
+    return subprocess.run(
+        [sys.executable, "-c", COMMANDS[prog], *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
+
+
+@pytest.mark.parametrize(
+    "prog,keys",
+    [
+        ("nfac-train", ["population=16", "episodes=300", "agent=nfac|cacla|random", "seed=0"]),
+        ("nfac-tune", ["trials=12", "storage=sqlite", "workers=1", "export=tuned", "pruner.name"]),
+    ],
+)
+def test_help_has_examples_and_a_line_per_key(tmp_path, prog, keys):
+    proc = command(prog, "--help", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    text = proc.stdout
+    assert text.startswith(f"{prog}: ") and "powered by Hydra" not in text
+    assert text.count(f"\n  {prog} ") >= 3  # examples
+    for key in keys:
+        assert key in text
+    assert f'eval "$({prog} -sc install=bash)"' in text
+
+
+@pytest.mark.parametrize("prog", ["nfac-train", "nfac-campaign"])
+def test_completion_offers_no_internal_groups(tmp_path, prog):
+    env = {"COMP_LINE": f"{prog} ", "PATH": "/usr/bin:/bin"}
+    proc = command(prog, "-sc", "query=bash", cwd=tmp_path, env=env)
+    words = proc.stdout.split()
+    assert proc.returncode == 0 and words, proc.stderr
+    assert not [w for w in words if w.startswith(("per_world", "tuned"))], words
+    if prog == "nfac-train":
+        assert {"agent=", "env=", "population="} <= set(words)
+
+
+def test_completion_filter_leaves_other_commands_alone(capsys):
+    run_completing(lambda: print("agent= per_world= tuned env="), ["-sc", "query=bash"])
+    assert capsys.readouterr().out.split() == ["agent=", "env="]
+    run_completing(lambda: print("per_world= stays"), ["env=cartpole"])
+    assert capsys.readouterr().out.split() == ["per_world=", "stays"]
+
+
+def test_piped_train_has_no_bar_frames_and_its_log_file_holds_the_summary(tmp_path):
+    out = tmp_path / "run"
+    proc = command(
+        "nfac-train",
+        "env=cartpole",
+        "agent=random",
+        "population=2",
+        "episodes=30",
+        f"hydra.run.dir={out}",
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "\r" not in proc.stderr and "ep/s" not in proc.stderr  # no tqdm frames in a pipe
+    log = (out / "nfac-train.log").read_text()
+    assert "random on cartpole: best-so-far after 30 episodes" in log
+    assert not (out / "cli.log").exists()
+
+
+def test_without_a_terminal_progress_is_a_log_line_a_while(caplog):
+    caplog.set_level("INFO")
+    bar = Progress(100, "cacla on cartpole, 4 seeds", enabled=True, every=0.0)
+    assert bar.bar.disable  # pytest captures stderr: no terminal, so no bar
+    bar.note("at goal 1/4")
+    bar.update(25)
+    bar.close()
+    lines = [r.getMessage() for r in caplog.records]
+    assert any("cacla on cartpole, 4 seeds: 25/100 agent-episodes (25%)" in m for m in lines)
+    assert any("at goal 1/4" in m for m in lines)
+    caplog.clear()
+    quiet = Progress(100, "x", enabled=False, every=0.0)
+    quiet.update(50)
+    assert not caplog.records  # progress=false: neither a bar nor lines
