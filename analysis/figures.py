@@ -41,20 +41,42 @@ def curve_colors(pairs: list[tuple[str, str]]) -> dict[tuple[str, str], tuple]:
     return colors
 
 
-def figure2(curves: pd.DataFrame, out_dir: str | Path, stem: str = "figure2") -> list[Path]:
+def figure2(frame: pd.DataFrame, out_dir: str | Path, stem: str = "figure2") -> list[Path]:
     """Median (line) and quartiles (band) over runs of best-so-far steps, one panel per world.
 
-    `curves` is :func:`analysis.curves.quantile_curves` output. Returns the PNG and SVG paths.
+    `frame` is the tidy results (one row per run and episode, with `label`); seaborn computes
+    the median and the 25-75 percentile interval over runs at each episode (the same numbers as
+    :func:`analysis.curves.quantile_curves`: linear interpolation). Best-so-far is a step
+    function, so lines and bands are drawn steps-post. Returns the PNG and SVG paths.
     """
 
-    def draw(ax: Axes, rows: pd.DataFrame, spec: EnvSpec, color: tuple, name: str) -> None:
-        ax.fill_between(rows["episode"], rows["q25"], rows["q75"], color=color, alpha=0.25, lw=0)
-        ax.plot(rows["episode"], rows["median"], color=color, lw=1.5, label=name)
+    def draw(ax: Axes, rows: pd.DataFrame, spec: EnvSpec, styles: dict) -> None:
+        order = curve_pairs(rows)
+        for k, pair in enumerate(order):
+            run = rows[(rows["agent"] == pair[0]) & (rows["label"] == pair[1])]
+            color, dashes, width, hatch = styles[pair]
+            sns.lineplot(
+                data=run,
+                x="episode",
+                y="best",
+                estimator="median",
+                errorbar=("pi", 50),
+                drawstyle="steps-post",
+                err_kws={"step": "post", **_band(color, hatch)},
+                color=color,
+                dashes=False,
+                lw=width,
+                label=_legend_name(pair[1], run.groupby("episode").size()),
+                ax=ax,
+                zorder=3 + k,  # later curves (dashed, thinner) on top: coinciding ones show
+            )
+            ax.get_lines()[-1].set_dashes(dashes)
         ax.set_ylim(0, HORIZON * 1.03)
         ax.set_ylabel(spec.ylabel)
+        _note_coinciding(ax, rows, "best")
 
     title = "Median and quartiles over runs of the best registered performance"
-    return _save(_panels(curves, draw, title), out_dir, stem)
+    return _save(_panels(frame, draw, title, _figure2_title), out_dir, stem)
 
 
 def success_figure(
@@ -62,39 +84,129 @@ def success_figure(
 ) -> list[Path]:
     """Fraction of runs at the goal so far (line) with 95% Wilson intervals (band).
 
-    `success` is :func:`analysis.curves.success_curves` output. Returns the PNG and SVG paths.
+    `success` is :func:`analysis.curves.success_curves` output (seaborn has no Wilson interval,
+    so the bands are drawn from it directly). Returns the PNG and SVG paths.
     """
 
-    def draw(ax: Axes, rows: pd.DataFrame, spec: EnvSpec, color: tuple, name: str) -> None:
-        ax.fill_between(rows["episode"], rows["lo"], rows["hi"], color=color, alpha=0.2, lw=0)
-        ax.plot(rows["episode"], rows["rate"], color=color, lw=1.5, label=name)
+    def draw(ax: Axes, rows: pd.DataFrame, spec: EnvSpec, styles: dict) -> None:
+        for pair in curve_pairs(rows):
+            curve = rows[(rows["agent"] == pair[0]) & (rows["label"] == pair[1])]
+            color, dashes, width, hatch = styles[pair]
+            x = curve["episode"]
+            ax.fill_between(x, curve["lo"], curve["hi"], step="post", **_band(color, hatch))
+            (line,) = ax.step(
+                x,
+                curve["rate"],
+                where="post",
+                color=color,
+                lw=width,
+                label=_legend_name(pair[1], curve["n"]),
+            )
+            line.set_dashes(dashes)
         ax.set_ylim(-0.02, 1.02)
         ax.set_ylabel(f"fraction of runs that {spec.goal_text} so far")
+        _note_coinciding(ax, rows, "rate", percent=True)
 
     title = "Runs at the goal so far, with 95% Wilson intervals"
-    return _save(_panels(success, draw, title), out_dir, stem)
+    return _save(_panels(success, draw, title, _success_title), out_dir, stem)
 
 
-Draw = Callable[[Axes, pd.DataFrame, EnvSpec, tuple, str], None]
+BAND_ALPHA = 0.10  # a light fill; the hatching tells overlapping bands apart
+# per curve, in order: line style (solid, dashed, dotted, ...), width (the first widest, drawn
+# below the others) and band hatching (different directions), so that curves and bands that
+# coincide stay visible instead of blending into one line or one block
+_DASHES = [(), (6, 3), (1.5, 2.5), (8, 2, 1.5, 2), (3, 2)]
+_WIDTHS = [2.6, 1.8, 1.6, 1.4, 1.3]
+_HATCHES = ["////", "\\\\\\\\", "||||", "----", "...."]
 
 
-def _panels(data: pd.DataFrame, draw: Draw, title: str) -> Figure:
-    """One panel per world (as in the paper), one coloured curve per (agent, label)."""
+def _band(color: tuple, hatch: str) -> dict:
+    """fill_between arguments: a light fill and a hatching in the curve's colour."""
+    return {
+        "facecolor": (*color[:3], BAND_ALPHA),
+        "edgecolor": (*color[:3], 0.45),
+        "hatch": hatch,
+        "lw": 0,
+    }
+
+
+def _figure2_title(spec: EnvSpec) -> str:
+    return spec.title
+
+
+def _success_title(spec: EnvSpec) -> str:
+    return f"{spec.title.split(' (')[0]}: runs that {spec.goal_text} (higher is better)"
+
+
+def _styles(pairs: list[tuple[str, str]]) -> dict[tuple[str, str], tuple]:
+    colors = curve_colors(pairs)
+    return {
+        pair: (
+            colors[pair],
+            _DASHES[k % len(_DASHES)],
+            _WIDTHS[min(k, len(_WIDTHS) - 1)],
+            _HATCHES[k % len(_HATCHES)],
+        )
+        for k, pair in enumerate(pairs)
+    }
+
+
+def _note_coinciding(ax: Axes, rows: pd.DataFrame, value: str, percent: bool = False) -> None:
+    """Say in the panel which curves lie on top of each other over the whole panel, e.g.
+    "NFAC, CACLA and Random all at 500": otherwise only the top one is seen."""
+    by_curve = {}
+    for pair in curve_pairs(rows):
+        curve = rows[(rows["agent"] == pair[0]) & (rows["label"] == pair[1])]
+        if value == "best":  # the medians seaborn draws
+            series = curve.groupby("episode")["best"].median()
+        else:
+            series = curve.set_index("episode")[value]
+        by_curve[pair] = series
+    notes, seen = [], set()
+    for pair, series in by_curve.items():
+        if pair in seen:
+            continue
+        same = [p for p, s in by_curve.items() if p not in seen and s.equals(series)]
+        if len(same) < 2:
+            continue
+        seen.update(same)
+        names = [display_name(p[1]) for p in same]
+        who = f"{', '.join(names[:-1])} and {names[-1]}"
+        if series.nunique() == 1:
+            level = f"{series.iloc[0]:.0%}" if percent else f"{series.iloc[0]:g}"
+            notes.append(f"{who} {'all' if len(same) > 2 else 'both'} at {level}")
+        else:
+            notes.append(f"{who} coincide")
+    if notes:
+        ax.text(
+            0.02,
+            0.5,
+            "; ".join(notes),
+            transform=ax.transAxes,
+            fontsize=8,
+            va="center",
+            bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9},
+        )
+
+
+Draw = Callable[[Axes, pd.DataFrame, EnvSpec, dict], None]
+
+
+def _panels(data: pd.DataFrame, draw: Draw, title: str, panel_title) -> Figure:
+    """One panel per world (as in the paper), one styled curve per (agent, label)."""
     with mpl.rc_context(_RC), sns.axes_style("whitegrid"), sns.plotting_context("paper"):
         fig = Figure(figsize=(11, 4.2), layout="constrained")
         FigureCanvasAgg(fig)
         axes = fig.subplots(1, len(ENVS), squeeze=False)[0]
-        colors = curve_colors(curve_pairs(data))
+        styles = _styles(curve_pairs(data))
         for ax, spec in zip(axes, ENVS.values(), strict=True):
             rows = data[data["env"] == spec.name]
-            ax.set_title(spec.title)
+            ax.set_title(panel_title(spec))
             ax.set_xlabel("episode")
             if rows.empty:
                 ax.text(0.5, 0.5, "no runs", ha="center", va="center", transform=ax.transAxes)
                 continue
-            for pair in curve_pairs(rows):
-                curve = rows[(rows["agent"] == pair[0]) & (rows["label"] == pair[1])]
-                draw(ax, curve, spec, colors[pair], _legend_name(pair[1], curve["n"]))
+            draw(ax, rows, spec, styles)
             ax.set_xlim(0, x_limit(int(rows["episode"].max()), spec))
             ax.legend(loc="best")  # fast enough here (< 0.1 s for 3 x 3000 points)
         fig.suptitle(title)

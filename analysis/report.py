@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import os
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +19,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from analysis import keynumbers
+from analysis import defaults, keynumbers
 from analysis.curves import quantile_curves, success_curves
 from analysis.figures import figure2, success_figure
 from analysis.load import ResultsStore
@@ -50,13 +51,21 @@ class Code:
 
 
 @dataclass(frozen=True)
+class Details:
+    """Collapsed by default (and so left out of a printout): long provenance."""
+
+    summary: str
+    blocks: list[Any] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
 class Section:
     title: str
     blocks: list[Any] = field(default_factory=list)
     level: int = 2
 
 
-Block = Text | Table | Image | Code | Section
+Block = Text | Table | Image | Code | Details | Section
 
 
 @dataclass(frozen=True)
@@ -78,7 +87,7 @@ def build_report(
     out_dir.mkdir(parents=True, exist_ok=True)
     frame = store.frame
     curves, success = quantile_curves(frame), success_curves(frame)
-    fig2, succ = figure2(curves, out_dir), success_figure(success, out_dir)
+    fig2, succ = figure2(frame, out_dir), success_figure(success, out_dir)
     tables = {
         "key_numbers": keynumbers.key_numbers_table(frame),
         "checkpoints": checkpoint_table(frame, n_resamples=n_resamples, seed=seed),
@@ -89,8 +98,25 @@ def build_report(
     for name, table in {"curves": curves, "success": success, **tables}.items():
         table.to_csv(out_dir / "data" / f"{name}.csv", index=False)
 
+    # what a reader came for first (numbers, figures, statistics); provenance last and short
     doc = [
-        _overview(store, tables["run_health"]),
+        Section(
+            "Key numbers: paper vs ours",
+            [
+                Table(tables["key_numbers"]),
+                Details(
+                    "Definitions (runs are the unit; 'runs present at e' have an episode e)",
+                    [
+                        Table(
+                            pd.DataFrame(
+                                [(c.text, c.definition) for c in keynumbers.CLAIMS],
+                                columns=["claim", "definition"],
+                            )
+                        )
+                    ],
+                ),
+            ],
+        ),
         Section(
             "Figure 2, recreated",
             [
@@ -103,20 +129,9 @@ def build_report(
                     "and the 25th/75th percentiles over the runs that have that episode (n in the "
                     "legend; n=a→b when shorter runs leave b runs at the end). No interpolation. "
                     "The x axes are the paper's (Acrobot 0-1000, Cartpole 0-3000) when the data "
-                    "reaches them, the data's range otherwise."
-                ),
-            ],
-        ),
-        Section(
-            "Key numbers: paper vs ours",
-            [
-                Table(tables["key_numbers"]),
-                Text("Definitions (runs are the unit; 'runs present at e' have an episode e):"),
-                Table(
-                    pd.DataFrame(
-                        [(c.text, c.definition) for c in keynumbers.CLAIMS],
-                        columns=["claim", "definition"],
-                    )
+                    "reaches them, the data's range otherwise. Curves lying on top of each "
+                    "other are named in the panel; later curves are dashed or dotted over the "
+                    "first, and bands are hatched, so that none hides another."
                 ),
             ],
         ),
@@ -143,7 +158,9 @@ def build_report(
                 Table(_health_view(tables["run_health"])),
             ],
         ),
-        _provenance(store),
+        _overview(store, tables["run_health"]),
+        *_filmstrips(store, out_dir),
+        _provenance(store, out_dir),
         *_tuning(store, out_dir),
     ]
     html_path, md_path = out_dir / "report.html", out_dir / "report.md"
@@ -264,15 +281,76 @@ def _health_view(health: pd.DataFrame) -> pd.DataFrame:
     )
 
 
-def _provenance(store: ResultsStore) -> Section:
-    blocks: list[Block] = [Text("Results files read:"), Code("\n".join(map(str, store.files)))]
+def relative(path: Path, out_dir: Path) -> str:
+    """A path as seen from the report, so that the report can move with its results."""
+    return Path(os.path.relpath(Path(path).resolve(), Path(out_dir).resolve())).as_posix()
+
+
+def _provenance(store: ResultsStore, out_dir: Path) -> Section:
+    files = [relative(f, out_dir) for f in store.files]
+    blocks: list[Block] = [
+        Details(
+            f"Results files read ({len(files)}, paths relative to this report)",
+            [Code("\n".join(files))],
+        )
+    ]
     if not store.manifests:
         blocks.append(Text("No manifest.json was found beside these results."))
     for manifest in store.manifests:
-        blocks.append(
-            Section(str(manifest.path), [Table(key_values(manifest.data))], level=3),
+        data = manifest.data
+        changed = defaults.differences(data.get("config") or {})
+        facts = pd.DataFrame(
+            [
+                ("config hash", str(data.get("config_hash", "—"))[:12]),
+                (
+                    "git commit",
+                    f"{str(data.get('git_commit') or '—')[:12]}"
+                    f"{' (dirty)' if data.get('git_dirty') else ''}",
+                ),
+                (
+                    "versions",
+                    ", ".join(
+                        f"{k} {v}"
+                        for k, v in (data.get("versions") or {}).items()
+                        if k in ("mujoco", "torch", "numpy", "nfac-platform")
+                    ),
+                ),
+                ("host", str(data.get("hostname", "—"))),
+            ],
+            columns=["", ""],
         )
+        inner: list[Block] = [Table(facts)]
+        if changed.empty:
+            inner.append(Text("No setting differs from the defaults (conf/agent/, conf/env/)."))
+        else:
+            inner += [
+                Text("Settings that differ from the defaults (conf/agent/, conf/env/):"),
+                Table(changed.astype(str)),
+            ]
+        inner.append(Details("The full manifest", [Table(key_values(data))]))
+        blocks.append(Section(relative(manifest.path, out_dir), inner, level=3))
     return Section("Provenance", blocks)
+
+
+def _filmstrips(store: ResultsStore, out_dir: Path) -> list[Section]:
+    """Filmstrips that nfac-video wrote beside the results (``filmstrip*.png``)."""
+    found = sorted({p for f in store.files for p in Path(f).parent.glob("filmstrip*.png")})
+    if not found:
+        return []
+    home = out_dir / "filmstrips"
+    home.mkdir(exist_ok=True)
+    images: list[Block] = []
+    for i, strip in enumerate(found):
+        copy = home / f"{i + 1}-{strip.parent.name}-{strip.name}"
+        shutil.copyfile(strip, copy)
+        images.append(
+            Image(
+                copy,
+                f"{relative(strip.parent, out_dir)}: the trained policy, "
+                "left to right over one greedy episode",
+            )
+        )
+    return [Section("Watch a trained policy", images)]
 
 
 def _tuning(store: ResultsStore, out_dir: Path) -> list[Section]:
@@ -286,7 +364,10 @@ def _tuning(store: ResultsStore, out_dir: Path) -> list[Section]:
             if plot.resolve() != (home / plot.name).resolve():
                 shutil.copyfile(plot, home / plot.name)
             images.append(Image(home / plot.name, plot.stem.replace("_", " ")))
-        blocks: list[Block] = [Text(f"From {tuning.path}."), Table(key_values(tuning.summary))]
+        blocks: list[Block] = [
+            Text(f"From {relative(tuning.path, out_dir)}."),
+            Details("The tuning summary", [Table(key_values(tuning.summary))]),
+        ]
         sections.append(Section("Tuning", blocks + images))
     return sections
 
@@ -353,6 +434,12 @@ th { background: #f4f4f4; }
 figure { margin: 1em 0; } figure img { max-width: 100%; }
 figcaption { color: #555; font-size: 0.9em; }
 pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; font-size: 0.85em; }
+details { margin: 0.6em 0; } summary { cursor: pointer; color: #345; }
+@media print {
+  body { max-width: none; margin: 0; font-size: 9.5pt; }
+  figure, table { break-inside: avoid; }
+  details:not([open]) { display: none; }
+}
 """
 
 
@@ -371,6 +458,9 @@ def _html(block: Block) -> str:
         inner = "\n".join(_html(b) for b in block.blocks)
         heading = f"<h{block.level}>{html.escape(block.title)}</h{block.level}>"
         return f"<section>\n{heading}\n{inner}\n</section>"
+    if isinstance(block, Details):
+        inner = "\n".join(_html(b) for b in block.blocks)
+        return f"<details>\n<summary>{html.escape(block.summary)}</summary>\n{inner}\n</details>"
     if isinstance(block, Text):
         return f"<p>{html.escape(block.text)}</p>"
     if isinstance(block, Code):
@@ -394,6 +484,11 @@ def _markdown(block: Block, out_dir: Path) -> str:
     if isinstance(block, Section):
         inner = "\n\n".join(_markdown(b, out_dir) for b in block.blocks)
         return f"{'#' * block.level} {block.title}\n\n{inner}"
+    if isinstance(block, Details):  # GitHub and most viewers fold <details> in Markdown too
+        inner = "\n\n".join(_markdown(b, out_dir) for b in block.blocks)
+        return (
+            f"<details>\n<summary>{html.escape(block.summary)}</summary>\n\n{inner}\n\n</details>"
+        )
     if isinstance(block, Text):
         return block.text
     if isinstance(block, Code):

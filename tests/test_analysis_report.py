@@ -13,7 +13,6 @@ import pytest
 from matplotlib.figure import Figure
 
 from analysis.cli import default_output, main
-from analysis.curves import quantile_curves
 from analysis.figures import figure2, x_limit
 from analysis.load import check_frame
 from analysis.report import compress_ints, markdown_table
@@ -71,7 +70,7 @@ def test_figures_png_and_svg(report: Path) -> None:
 
 def test_figures_without_a_world(tmp_path: Path) -> None:
     frame = check_frame(pd.concat(campaign_frames()[:1]))  # Acrobot only
-    assert [p.name for p in figure2(quantile_curves(frame), tmp_path)] == [
+    assert [p.name for p in figure2(frame, tmp_path)] == [
         "figure2.png",
         "figure2.svg",
     ]

@@ -1,0 +1,63 @@
+"""What a run's config changed from the platform's defaults, for a short provenance table.
+
+A manifest records every resolved setting (about 170 per campaign). A reader wants the few that
+differ from what ``conf/agent/<agent>.yaml`` and ``conf/env/<world>.yaml`` say, and where each
+came from: the per-world defaults (``conf/per_world/``), a tuned file (``conf/tuned/``), or an
+override (command line or campaign definition). Only the keys the agent's own defaults file
+lists are compared, so an agent is not shown the settings of another.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from typing import Any
+
+import pandas as pd
+import yaml
+
+COLUMNS = ["run", "setting", "default", "value", "from"]
+
+
+def _conf(*parts: str) -> dict[str, Any]:
+    """A YAML file of the ``conf`` package as a dict (empty if there is none)."""
+    node = resources.files("conf").joinpath(*parts)
+    if not node.is_file():
+        return {}
+    return yaml.safe_load(node.read_text()) or {}
+
+
+def runs_of(config: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The run configs of a manifest: a campaign's ``runs``, or an nfac-train run itself."""
+    if isinstance(config.get("runs"), dict):
+        return config["runs"]
+    if isinstance(config.get("agent"), dict):
+        agent = config["agent"].get("name", "?")
+        world = (config.get("env") or {}).get("name", "?")
+        return {f"{agent}-{world}": config}
+    return {}
+
+
+def differences(config: dict[str, Any]) -> pd.DataFrame:
+    """One row per setting that differs from the defaults, for every run of a manifest."""
+    rows = []
+    for name, run in runs_of(config).items():
+        agent = run.get("agent") or {}
+        env = run.get("env") or {}
+        a, w = agent.get("name"), env.get("name")
+        per_world, tuned = _conf("per_world", f"{a}-{w}.yaml"), _conf("tuned", f"{a}-{w}.yaml")
+        for group, values, defaults in (
+            ("agent", agent, _conf("agent", f"{a}.yaml")),
+            ("env", env, _conf("env", f"{w}.yaml")),
+        ):
+            for key, default in defaults.items():
+                if key == "name" or key not in values or values[key] == default:
+                    continue
+                value = values[key]
+                if group == "agent" and tuned.get(key) == value:
+                    source = f"conf/tuned/{a}-{w}.yaml"
+                elif group == "agent" and per_world.get(key) == value:
+                    source = f"conf/per_world/{a}-{w}.yaml"
+                else:
+                    source = "an override"
+                rows.append((name, f"{group}.{key}", default, value, source))
+    return pd.DataFrame(rows, columns=COLUMNS)
