@@ -42,12 +42,24 @@ def curve_colors(pairs: list[tuple[str, str]]) -> dict[tuple[str, str], tuple]:
 
 
 def figure2(frame: pd.DataFrame, out_dir: str | Path, stem: str = "figure2") -> list[Path]:
+    """Figure 2 (:func:`draw_figure2`) as PNG and SVG in ``out_dir``."""
+    return _save(draw_figure2(frame), out_dir, stem)
+
+
+def success_figure(
+    success: pd.DataFrame, out_dir: str | Path, stem: str = "success_rate"
+) -> list[Path]:
+    """The success-rate figure (:func:`draw_success`) as PNG and SVG in ``out_dir``."""
+    return _save(draw_success(success), out_dir, stem)
+
+
+def draw_figure2(frame: pd.DataFrame) -> Figure:
     """Median (line) and quartiles (band) over runs of best-so-far steps, one panel per world.
 
     `frame` is the tidy results (one row per run and episode, with `label`); seaborn computes
     the median and the 25-75 percentile interval over runs at each episode (the same numbers as
     :func:`analysis.curves.quantile_curves`: linear interpolation). Best-so-far is a step
-    function, so lines and bands are drawn steps-post. Returns the PNG and SVG paths.
+    function, so lines and bands are drawn steps-post.
     """
 
     def draw(ax: Axes, rows: pd.DataFrame, spec: EnvSpec, styles: dict) -> None:
@@ -70,22 +82,20 @@ def figure2(frame: pd.DataFrame, out_dir: str | Path, stem: str = "figure2") -> 
                 ax=ax,
                 zorder=3 + k,  # later curves (dashed, thinner) on top: coinciding ones show
             )
-            ax.get_lines()[-1].set_dashes(dashes)
+            ax.get_lines()[-1].set_linestyle(dashes)
         ax.set_ylim(0, HORIZON * 1.03)
         ax.set_ylabel(spec.ylabel)
         _note_coinciding(ax, rows, "best")
 
     title = "Median and quartiles over runs of the best registered performance"
-    return _save(_panels(frame, draw, title, _figure2_title), out_dir, stem)
+    return _panels(frame, draw, title, _figure2_title)
 
 
-def success_figure(
-    success: pd.DataFrame, out_dir: str | Path, stem: str = "success_rate"
-) -> list[Path]:
+def draw_success(success: pd.DataFrame) -> Figure:
     """Fraction of runs at the goal so far (line) with 95% Wilson intervals (band).
 
     `success` is :func:`analysis.curves.success_curves` output (seaborn has no Wilson interval,
-    so the bands are drawn from it directly). Returns the PNG and SVG paths.
+    so the bands are drawn from it directly).
     """
 
     def draw(ax: Axes, rows: pd.DataFrame, spec: EnvSpec, styles: dict) -> None:
@@ -102,20 +112,20 @@ def success_figure(
                 lw=width,
                 label=_legend_name(pair[1], curve["n"]),
             )
-            line.set_dashes(dashes)
+            line.set_linestyle(dashes)
         ax.set_ylim(-0.02, 1.02)
         ax.set_ylabel(f"fraction of runs that {spec.goal_text} so far")
         _note_coinciding(ax, rows, "rate", percent=True)
 
     title = "Runs at the goal so far, with 95% Wilson intervals"
-    return _save(_panels(success, draw, title, _success_title), out_dir, stem)
+    return _panels(success, draw, title, _success_title)
 
 
 BAND_ALPHA = 0.10  # a light fill; the hatching tells overlapping bands apart
 # per curve, in order: line style (solid, dashed, dotted, ...), width (the first widest, drawn
 # below the others) and band hatching (different directions), so that curves and bands that
 # coincide stay visible instead of blending into one line or one block
-_DASHES = [(), (6, 3), (1.5, 2.5), (8, 2, 1.5, 2), (3, 2)]
+_DASHES = ["-", "--", ":", "-.", (0, (3, 1, 1, 1, 1, 1))]
 _WIDTHS = [2.6, 1.8, 1.6, 1.4, 1.3]
 _HATCHES = ["////", "\\\\\\\\", "||||", "----", "...."]
 
