@@ -453,7 +453,7 @@ class _Bar:
         # a bar on a terminal; piped or under SLURM, a plain log line a minute (nfac.progress)
         self.bar = Progress(
             sum(c.agent_episodes for c in chunks),
-            "agent-episodes",
+            "campaign",
             enabled,
             log,
             initial=self._count(),
