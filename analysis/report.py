@@ -317,7 +317,7 @@ def _provenance(store: ResultsStore, out_dir: Path) -> Section:
                 ),
                 ("host", str(data.get("hostname", "—"))),
             ],
-            columns=["", ""],
+            columns=["manifest", "value"],
         )
         inner: list[Block] = [Table(facts)]
         if changed.empty:

@@ -26,11 +26,14 @@ class Progress:
         logger: logging.Logger | None = None,
         every: float = LOG_EVERY,
         initial: int = 0,
+        unit: str = "ep",
+        noun: str = "agent-episodes",
     ):
+        self.noun = noun
         self.bar = tqdm(
             total=total,
             initial=initial,
-            unit="ep",
+            unit=unit,
             desc=desc,
             disable=None if enabled else True,  # None: off without a TTY
             dynamic_ncols=True,
@@ -68,7 +71,7 @@ class Progress:
         eta = f", ~{left:.0f} min left" if left == left else ""
         text = f"; {self.text}" if self.text else ""
         return (
-            f"{self.desc}: {self.n}/{self.total} agent-episodes ({100 * share:.0f}%), "
+            f"{self.desc}: {self.n}/{self.total} {self.noun} ({100 * share:.0f}%), "
             f"{elapsed / 60:.1f} min elapsed{eta}{text}"
         )
 

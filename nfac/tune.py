@@ -31,6 +31,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import json
+import logging
 import multiprocessing
 import os
 import socket
@@ -49,12 +50,14 @@ import numpy as np
 import optuna
 import pandas as pd
 from optuna.trial import TrialState
-from tqdm import tqdm
 
 from envs.tasks import MAX_STEPS, TASKS
 from nfac.config import ConfigError, TrainConfig, from_dict
 from nfac.loop import PopulationRun
+from nfac.progress import Progress as Bar
 from nfac.search_space import SearchSpace, load_space
+
+log = logging.getLogger("nfac.tune")
 
 FINISHED = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
 QUARTILES = (0.25, 0.5, 0.75)  # Figure 2's curves (numpy's linear interpolation, as analysis/)
@@ -478,13 +481,9 @@ class Progress:
     def __init__(self, cfg: TuneConfig, every: float = 2.0):
         self.cfg, self.every = cfg, every
         self.stop = threading.Event()
-        self.bar = tqdm(
-            total=cfg.trials,
-            unit="trial",
-            disable=not cfg.progress,
-            dynamic_ncols=True,
-            desc=f"{cfg.study}: {cfg.train.agent.name} on {cfg.world}",
-        )
+        # a bar on a terminal; piped or under SLURM, a log line a minute (nfac.progress)
+        desc = f"{cfg.study}: {cfg.train.agent.name} on {cfg.world}"
+        self.bar = Bar(cfg.trials, desc, cfg.progress, log, unit="trial", noun="trials")
         self.thread = threading.Thread(target=self._loop, daemon=True)
         self.told: set[int] = set()
 
@@ -515,16 +514,15 @@ class Progress:
         for t in done:
             if t.state == TrialState.FAIL and t.number not in self.told:
                 self.told.add(t.number)
-                self.bar.write(f"trial {t.number} failed: {t.user_attrs.get('error', '?')}")
-        self.bar.n = len(done)
+                log.warning("trial %d failed: %s", t.number, t.user_attrs.get("error", "?"))
+        self.bar.update(len(done) - self.bar.n)
         complete = [t for t in done if t.state == TrialState.COMPLETE]
         parts = [f"{sum(t.state == TrialState.RUNNING for t in trials)} running"]
         parts.append(f"{sum(t.state == TrialState.PRUNED for t in done)} pruned")
         if complete:
             best = (min if self.cfg.direction == "minimize" else max)(complete, key=_value)
             parts.insert(0, f"best {best.value:.4g} (#{best.number})")
-        self.bar.set_postfix_str(", ".join(parts), refresh=False)
-        self.bar.refresh()
+        self.bar.note(", ".join(parts))
 
 
 def _value(t: optuna.trial.FrozenTrial) -> float:
@@ -628,7 +626,7 @@ def _main(cfg) -> None:  # the Hydra task
     except KeyboardInterrupt:
         print(f"{prog}: interrupted; rerun the same command to resume", file=sys.stderr)
         sys.exit(130)
-    print(_closing_line(summary))
+    log.info("%s", _closing_line(summary))  # logged: <out>/hydra/<time>/nfac-tune.log keeps it
 
 
 def _closing_line(summary: dict[str, Any]) -> str:

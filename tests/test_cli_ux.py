@@ -7,6 +7,7 @@ import sys
 import pytest
 
 from nfac.completion import run as run_completing
+from nfac.policy import load
 from nfac.progress import Progress
 
 COMMANDS = {
@@ -68,7 +69,7 @@ def test_piped_train_has_no_bar_frames_and_its_log_file_holds_the_summary(tmp_pa
     proc = command(
         "nfac-train",
         "env=cartpole",
-        "agent=random",
+        "agent=cacla",
         "population=2",
         "episodes=30",
         f"hydra.run.dir={out}",
@@ -77,8 +78,10 @@ def test_piped_train_has_no_bar_frames_and_its_log_file_holds_the_summary(tmp_pa
     assert proc.returncode == 0, proc.stderr
     assert "\r" not in proc.stderr and "ep/s" not in proc.stderr  # no tqdm frames in a pipe
     log = (out / "nfac-train.log").read_text()
-    assert "random on cartpole: best-so-far after 30 episodes" in log
+    assert "cacla on cartpole: best-so-far after 30 episodes" in log
     assert not (out / "cli.log").exists()
+    policy = load(out)  # the final actors, for nfac-video
+    assert (policy.agent, list(policy.seeds)) == ("cacla", [0, 1])
 
 
 def test_without_a_terminal_progress_is_a_log_line_a_while(caplog):
