@@ -8,6 +8,7 @@ the MJCF's ``side`` camera; headless, set ``MUJOCO_GL=egl`` (or ``osmesa``, see 
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -19,7 +20,15 @@ from envs.tasks import MAX_STEPS
 
 IDS = {"acrobot": "nfac/Acrobot-v0", "cartpole": "nfac/Cartpole-v0"}
 FPS = 100  # one frame per physics step of 0.01 s
-RENDER_MODES = ["human", "rgb_array", "depth_array"]
+
+
+def _has_window() -> bool:
+    """A window needs a display and MuJoCo's GLFW backend (EGL and OSMesa are offscreen only);
+    without them GLFW aborts the process, so "human" is offered only where it can work."""
+    return bool(os.environ.get("DISPLAY")) and os.environ.get("MUJOCO_GL", "glfw") == "glfw"
+
+
+RENDER_MODES = ["rgb_array", "depth_array"] + (["human"] if _has_window() else [])
 
 
 class NfacEnv(gym.Env):
@@ -40,6 +49,11 @@ class NfacEnv(gym.Env):
         height: int = 360,
         camera_name: str = "side",
     ):
+        if render_mode == "human" and "human" not in RENDER_MODES:
+            raise ValueError(
+                "render_mode='human' needs a display (DISPLAY) and MUJOCO_GL unset or glfw; "
+                "headless, use render_mode='rgb_array' (docs/rendering.md)"
+            )
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(
                 f"unknown render_mode {render_mode!r}; choose one of {', '.join(RENDER_MODES)}"

@@ -45,6 +45,9 @@ def test_rgb_array_frames_show_the_world_moving(gl, env_id):
 def test_render_mode_is_checked():
     with pytest.raises(ValueError, match="unknown render_mode 'ascii'"):
         envs.NfacEnv("acrobot", render_mode="ascii")
+    if "human" not in envs.NfacEnv.metadata["render_modes"]:  # headless: say so, do not abort
+        with pytest.raises(ValueError, match="needs a display"):
+            envs.NfacEnv("acrobot", render_mode="human")
 
 
 def test_record_video_writes_an_episode(gl, tmp_path):
@@ -128,3 +131,10 @@ def test_nfac_video_bad_input_is_one_line(trained, tmp_path, capsys, args, messa
         nfac_video([str(run_dir), *[str(tmp_path / a) if a.endswith(".gif") else a for a in args]])
     err = capsys.readouterr().err.strip().splitlines()
     assert exit_.value.code == 2 and len(err) == 1 and message in err[0], err
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_env_checker_passes_with_rendering(gl, env_id):
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gym.make(env_id, render_mode="rgb_array", width=64, height=48).unwrapped)
