@@ -2,9 +2,10 @@
 
 A manifest records every resolved setting (about 170 per campaign). A reader wants the few that
 differ from what ``conf/agent/<agent>.yaml`` and ``conf/env/<world>.yaml`` say, and where each
-came from: the per-world defaults (``conf/per_world/``), a tuned file (``conf/tuned/``), or an
-override (command line or campaign definition). Only the keys the agent's own defaults file
-lists are compared, so an agent is not shown the settings of another.
+came from: the per-world defaults (``conf/per_world/``), a preset (``conf/preset_agent/``), a
+tuned file (``conf/tuned/``), or an override (command line or campaign definition). Only the
+keys the agent's own defaults file lists are compared, so an agent is not shown the settings of
+another.
 """
 
 from __future__ import annotations
@@ -45,6 +46,12 @@ def differences(config: dict[str, Any]) -> pd.DataFrame:
         env = run.get("env") or {}
         a, w = agent.get("name"), env.get("name")
         per_world, tuned = _conf("per_world", f"{a}-{w}.yaml"), _conf("tuned", f"{a}-{w}.yaml")
+        preset = run.get("preset") or "default"
+        # a preset's agent settings: <agent>.yaml, then <agent>-<world>.yaml over it
+        by_preset = {
+            **_conf("preset_agent", preset, f"{a}.yaml"),
+            **_conf("preset_agent", preset, f"{a}-{w}.yaml"),
+        }
         for group, values, defaults in (
             ("agent", agent, _conf("agent", f"{a}.yaml")),
             ("env", env, _conf("env", f"{w}.yaml")),
@@ -55,6 +62,8 @@ def differences(config: dict[str, Any]) -> pd.DataFrame:
                 value = values[key]
                 if group == "agent" and tuned.get(key) == value:
                     source = f"conf/tuned/{a}-{w}.yaml"
+                elif group == "agent" and by_preset.get(key) == value:
+                    source = f"preset={preset} (conf/preset_agent/{preset}/)"
                 elif group == "agent" and per_world.get(key) == value:
                     source = f"conf/per_world/{a}-{w}.yaml"
                 else:

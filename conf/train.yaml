@@ -3,6 +3,8 @@ defaults:
   - env: acrobot
   - agent: nfac
   - optional per_world@agent: ${agent}-${env}  # per-world defaults where the worlds differ
+  - preset: default  # or original: the authors' code as it ran (conf/preset/, docs/fidelity.md)
+  - optional preset_agent@agent: ${preset}/${agent}-${env}  # the preset's agent settings
   - optional tuned@agent: ${agent}-${env}  # written by nfac-tune; wins over the defaults
   - _self_
 
@@ -31,6 +33,7 @@ hydra:
       Settings (KEY=VALUE; `--cfg job` shows every agent key with its value):
         env=acrobot|cartpole      the world (conf/env/)
         agent=nfac|cacla|random   the learner (conf/agent/); agent.KEY=VALUE sets one of its keys
+        preset=default|original   this platform's defaults, or the authors' code as it ran
         seed=0                    the population trains seeds seed .. seed + population - 1
         population=16             seeds trained together in this process
         episodes=300              learning episodes per seed

@@ -12,7 +12,7 @@ import copy
 from typing import Any
 
 # run-level keys of the resolved config -> the campaign setting that decides them
-RUN_KEYS = {"population": "campaign.seeds", "seed": "campaign.seed"}
+RUN_KEYS = {"population": "campaign.seeds", "seed": "campaign.seed", "preset": "campaign.preset"}
 
 
 def differences(a: Any, b: Any, prefix: str = "") -> list[str]:
