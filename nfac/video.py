@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -141,6 +142,8 @@ def main(argv: list[str] | None = None) -> None:
             fail(f"invalid --seed {args.seed!r}: must be a seed of the run or best")
     except PolicyError as e:
         fail(str(e))
+    # GLFW warns before failing without a display; the one-line error below says it all
+    warnings.filterwarnings("ignore", module="glfw")
     try:
         frames, info = play(policy, seed, args.every, size)
     except Exception as e:  # no GL context: EGL/OSMesa missing, or no display for GLFW
