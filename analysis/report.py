@@ -147,6 +147,7 @@ def build_report(
             ],
         ),
         _statistics(tables, n_resamples, seed),
+        _which_algorithm(store),
         Section(
             "Runs: divergence and failures",
             [
@@ -193,6 +194,45 @@ def _overview(store: ResultsStore, health: pd.DataFrame) -> Section:
     n_runs = int(health["runs"].sum())
     text = f"{len(frame)} rows ({n_runs} runs) from {len(store.files)} results file(s)."
     return Section("Data", [Text(text), Table(overview)])
+
+
+PRESET_TEXT = {
+    "original": "preset=original: the authors' original code as it ran (each action held for "
+    "decision_each physics steps, gamma per decision, FANN's Rprop, error function, "
+    "convergence rules and derivative clip, the actor's Rprop state kept across episodes, the "
+    "lowest-error critic iterate, no actor target where delta <= 0).",
+    "default": "preset=default: this platform's own defaults (docs/fidelity.md lists how they "
+    "differ from the original code).",
+}
+
+
+def run_presets(store: ResultsStore) -> list[str]:
+    """The presets the runs were composed with, from their manifests (a campaign's manifest
+    holds one config per run)."""
+    found = set()
+    for manifest in store.manifests:
+        config = manifest.data.get("config") or {}
+        for run in [config, *(config.get("runs") or {}).values()]:
+            if isinstance(run, dict) and "agent" in run:
+                found.add(str(run.get("preset", "default")))
+    return sorted(found)
+
+
+def _which_algorithm(store: ResultsStore) -> Section:
+    presets = run_presets(store)
+    blocks: list[Block] = [Text(PRESET_TEXT.get(p, f"preset={p}")) for p in presets]
+    if not presets:
+        blocks.append(Text("No manifest records the preset these runs were composed with."))
+    blocks.append(
+        Text(
+            "Where the paper's text and the original code disagree: the paper's eq. 5 also fits "
+            "the actor toward its own output u where delta <= 0; the original code has this "
+            "term as a switch that is off in every one of its configs. preset=original follows "
+            "the code (agent.actor_on_nonpositive=false), preset=default the paper (true). "
+            "docs/fidelity.md lists every difference."
+        )
+    )
+    return Section("Which algorithm ran: the preset", blocks)
 
 
 def _span(lo: int, hi: int) -> str:

@@ -171,3 +171,23 @@ def test_markdown_table_and_compress_ints() -> None:
     frame = pd.DataFrame({"a": [1, float("nan")], "b|c": ["x|y", "two\nlines"]})
     assert markdown_table(frame) == ("| a | b\\|c |\n|---|---|\n| 1.0 | x\\|y |\n| — | two lines |")
     assert compress_ints([0, 1, 2, 3, 7, 9, 10]) == "0-3, 7, 9-10"
+
+
+def test_the_report_says_which_preset_ran_and_where_paper_and_code_disagree(tmp_path):
+    from analysis.load import Manifest
+    from analysis.report import _which_algorithm, run_presets
+
+    class Store:  # only what the section reads
+        manifests = (
+            Manifest(
+                tmp_path / "a",
+                {"config": {"runs": {"nfac-acrobot": {"agent": {}, "preset": "original"}}}},
+            ),
+            Manifest(tmp_path / "b", {"config": {"agent": {}, "preset": "default"}}),
+        )
+
+    assert run_presets(Store()) == ["default", "original"]
+    text = " ".join(b.text for b in _which_algorithm(Store()).blocks)
+    assert "preset=original: the authors' original code" in text
+    assert "preset=default: this platform's own defaults" in text
+    assert "eq. 5" in text and "actor_on_nonpositive=false" in text
