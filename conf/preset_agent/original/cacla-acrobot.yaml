@@ -11,3 +11,4 @@ alpha_critic: 0.05
 critic_hidden: 20
 standard_score: true
 time_input: true
+lecun: true  # measured: 5 of 8 runs at the goal within 100 episodes, against 0 of 8 without
