@@ -53,7 +53,7 @@ VARIANTS = {
     },
 }
 FLIPS = {"LECUN": "lecun", "STANDARD_SCORE": "standard_score", "TIME_INPUT": "time_input"}
-CHECKPOINTS = {"acrobot": (50, 100, 150), "cartpole": (50, 100, 150, 300, 500)}
+CHECKPOINTS = {"acrobot": (25, 50, 100, 150), "cartpole": (50, 100, 150, 300, 500)}
 
 
 def overrides(agent: str, world: str, variant: str, seeds: int, episodes: int) -> list[str]:
@@ -86,9 +86,9 @@ def summary(df: pd.DataFrame, world: str) -> dict[str, str]:
     last = df[df.episode == df.episode.max()]
     success = (last.best < 500) if lower else (last.best >= 500)
     row = {"runs at goal": f"{int(success.sum())}/{len(last)}"}
-    for e in CHECKPOINTS[world]:
-        at = df[df.episode == e].best
-        row[f"median best @{e}"] = f"{np.median(at):g}" if len(at) else "-"
+    last_episode = int(df.episode.max())
+    for e in sorted({*(c for c in CHECKPOINTS[world] if c < last_episode), last_episode}):
+        row[f"median best @{e}"] = f"{np.median(df[df.episode == e].best):g}"
     if lower:
         late = df[df.episode > df.episode.max() - 50]
         row["goal rate, last 50 ep."] = f"{late.goal.mean():.2f}"
