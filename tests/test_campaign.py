@@ -46,6 +46,22 @@ def nfac_campaign(*args, cwd, timeout=300):
     )
 
 
+def still_running(procs: list[psutil.Process], timeout: float) -> list[psutil.Process]:
+    """The processes still running after up to ``timeout`` s. A zombie counts as stopped: this
+    machine's init does not reap orphans, so a worker that exited may stay a zombie for ever."""
+
+    def running(p: psutil.Process) -> bool:
+        try:
+            return p.status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            return False
+
+    deadline = time.monotonic() + timeout
+    while (alive := [p for p in procs if running(p)]) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return alive
+
+
 def cfg(agent, episodes, seeds=4, **kw) -> TrainConfig:
     agent_kw = SMALL_NFAC if agent == "nfac" else {}
     return TrainConfig(
@@ -207,7 +223,7 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
         os.kill(proc.pid, signal.SIGKILL)  # kill -9 of the campaign, mid-chunk
         proc.wait()
         finished = len(list((out / "chunks").glob("*.parquet")))
-        _, alive = psutil.wait_procs(loky, timeout=30)  # orphaned workers stop on their own
+        alive = still_running(loky, timeout=30)  # orphaned workers stop on their own
     finally:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proc.pid, signal.SIGKILL)
