@@ -7,6 +7,7 @@ every invalid value raises ``ConfigError`` with a one-line message naming the fi
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -120,11 +121,31 @@ class TrainConfig:
         _check(self.population >= 1, "population", self.population, "an integer >= 1")
         _check(self.episodes >= 1, "episodes", self.episodes, "an integer >= 1")
         _check(self.threads >= 1, "threads", self.threads, "an integer >= 1")
+        _check_bounds(self)
         return self
 
     @property
     def seeds(self) -> list[int]:
         return list(range(self.seed, self.seed + self.population))
+
+
+# --- hardening: values that would hang or overflow (kept apart from the fields above) -------------
+
+SEED_LIMIT = 2**63  # seeds are int64 in the engine and the results
+
+
+def _check_bounds(cfg: TrainConfig) -> None:
+    """Every float finite (an infinite sigma never ends the truncated-Gaussian resampling; NaN
+    passes no comparison), unless its default is infinite; the seeds within int64."""
+    for prefix, part in (("env.", cfg.env), ("agent.", cfg.agent)):
+        for f in dataclasses.fields(part):
+            value, default = getattr(part, f.name), f.default
+            if isinstance(value, float) and not math.isfinite(value):
+                infinite_ok = isinstance(default, float) and math.isinf(default)
+                _check(infinite_ok and value == default, prefix + f.name, value, "a finite number")
+    last = cfg.seed + cfg.population - 1
+    allowed = f"an integer <= 2**63 - population ({SEED_LIMIT - cfg.population})"
+    _check(last < SEED_LIMIT, "seed", cfg.seed, allowed)
 
 
 def _build(cls: type, values: dict[str, Any], prefix: str):
