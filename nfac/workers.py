@@ -2,26 +2,31 @@
 
 A job is self-contained so that any joblib backend can run it (loky processes that are reused,
 Dask workers on other machines): it builds its ``PopulationRun`` from the chunk's own config and
-seeds (every RNG stream comes from the seeds, none from global state), checkpoints the pickled run
-every ``checkpoint_every`` episodes, writes the chunk's Parquet, and only then drops the
+seeds (every RNG stream comes from the seeds, none from global state), checkpoints the run every
+``checkpoint_every`` episodes (``nfac.checkpoint``: arrays and JSON, never a pickle), writes the
+chunk's Parquet with its config hash and seeds in the file's metadata, and only then drops the
 checkpoint. Files go straight to the campaign directory, which the workers must share.
 """
 
 from __future__ import annotations
 
+import json
 import os
-import pickle
 import time
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
+from nfac import checkpoint
 from nfac.config import from_dict
 from nfac.loop import PopulationRun
-from nfac.results import atomic_write, write_json, write_parquet
+from nfac.results import atomic_write, config_hash, write_json
 
+META = b"nfac.chunk"  # the Parquet metadata key of a chunk's config hash and seeds
 PROGRESS_EVERY = 2.0  # seconds between progress notes: cheap, and enough for a live bar
 
 
@@ -72,7 +77,7 @@ def paths(root: Path, name: str) -> tuple[Path, Path, Path]:
     """A chunk's results, checkpoint and progress files."""
     return (
         root / "chunks" / f"{name}.parquet",
-        root / "checkpoints" / f"{name}.pkl",
+        root / "checkpoints" / f"{name}.npz",
         root / "checkpoints" / f"{name}.progress.json",
     )
 
@@ -112,9 +117,9 @@ def run_chunk(
             low = int(run.episodes[~run.done].min())
             run.run(progress, until=(low // checkpoint_every + 1) * checkpoint_every)
             if not run.finished:
-                atomic_write(ckpt, lambda tmp: _dump(run, tmp))
+                atomic_write(ckpt, lambda tmp: checkpoint.save(run, tmp))
         df = run.frame()
-        write_parquet(df, out)
+        write_chunk(df, out, chunk)
         ckpt.unlink(missing_ok=True)
         note.unlink(missing_ok=True)
         result.agent_episodes = int(run.episodes.sum()) - done
@@ -129,27 +134,62 @@ def run_chunk(
 
 
 def _restore(chunk: Chunk, ckpt: Path, result: ChunkResult) -> PopulationRun:
-    """The chunk's run from its checkpoint, or a new one."""
+    """The chunk's run from its checkpoint, or a new one. A checkpoint that is damaged, of
+    another run, or holds a pickle (never loaded) is noted and the chunk starts again."""
     cfg = from_dict(chunk.config)
     if ckpt.is_file():
         try:
-            with open(ckpt, "rb") as f:
-                run = pickle.load(f)
-            if (
-                isinstance(run, PopulationRun)
-                and run.cfg == cfg
-                and np.array_equal(run.seeds, chunk.seeds)
-            ):
-                return run
-            result.notes.append("checkpoint does not match the chunk; started again")
-        except Exception as e:  # e.g. written by an incompatible version of the engine
-            result.notes.append(f"unreadable checkpoint ({type(e).__name__}); started again")
+            return checkpoint.load(cfg, list(chunk.seeds), ckpt)
+        except checkpoint.CheckpointError as e:
+            result.notes.append(f"checkpoint refused ({e}); started again")
     return PopulationRun(cfg, seeds=list(chunk.seeds))
 
 
-def _dump(run: PopulationRun, path: str) -> None:
-    with open(path, "wb") as f:
-        pickle.dump(run, f, protocol=pickle.HIGHEST_PROTOCOL)
+def write_chunk(df: pd.DataFrame, path: Path, chunk: Chunk) -> None:
+    """A chunk's results, atomically, with its config hash and seeds in the file's metadata
+    (what a resumed campaign checks before it skips the chunk)."""
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    note = json.dumps({"config_hash": config_hash(chunk.config), "seeds": list(chunk.seeds)})
+    table = table.replace_schema_metadata({**(table.schema.metadata or {}), META: note.encode()})
+    atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def chunk_problem(path: Path, chunk: Chunk) -> str | None:
+    """What is wrong with a chunk's results file, or None if it holds the whole chunk: every
+    seed's episodes 1..N once (N the run's episodes, or fewer if the agent diverged), of this
+    chunk's config and seeds."""
+    try:
+        file = pq.ParquetFile(path)
+        df = file.read().to_pandas()
+    except Exception as e:  # truncated, not Parquet, unreadable
+        return f"unreadable ({type(e).__name__})"
+    note = (file.schema_arrow.metadata or {}).get(META)
+    if note is not None:  # files of earlier versions have none: their rows are still checked
+        try:
+            note = json.loads(note)
+        except ValueError:
+            return "of unreadable metadata"
+        if note.get("config_hash") != config_hash(chunk.config):
+            return "of another config"
+        if note.get("seeds") != list(chunk.seeds):
+            return "of other seeds"
+    need = {"agent", "env", "seed", "episode", "diverged"}
+    if not need <= set(df):
+        return f"missing columns {sorted(need - set(df))}"
+    run = chunk.config
+    if set(df.agent) != {run["agent"]["name"]} or set(df.env) != {run["env"]["name"]}:
+        return "of another agent or world"
+    if sorted(df.seed.unique().tolist()) != sorted(chunk.seeds):
+        return "of other seeds"
+    for _, rows in df.sort_values("episode").groupby("seed"):
+        episodes = rows.episode.tolist()
+        if episodes != list(range(1, len(episodes) + 1)):
+            return "missing or repeating episodes"
+        if len(episodes) > run["episodes"]:
+            return "of more episodes than the run"
+        if len(episodes) < run["episodes"] and not bool(rows.diverged.iloc[-1]):
+            return "short of episodes (truncated)"
+    return None
 
 
 class _Progress:
