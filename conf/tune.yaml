@@ -37,7 +37,8 @@ reevaluate:
   seed: 1000  # fresh seeds seed .. seed + population - 1, disjoint from the tuning seeds
   population: 8
 baseline: true  # the first trial of a new study runs the agent's defaults (the yardstick)
-export: tuned  # tuned: conf/tuned/<agent>-<world>.yaml, picked up by nfac-train; a .yaml path; null
+export: out  # out: <out>/<agent>-<world>.yaml (nfac-train tuned=<file> uses it); a .yaml path; null: none
+storage_timeout: 30  # seconds for an RDB server to connect and to answer each statement
 progress: true
 
 hydra:

@@ -26,7 +26,7 @@ import sys
 import threading
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -37,10 +37,12 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 from tqdm.contrib.logging import logging_redirect_tqdm
 
+from nfac import checks
 from nfac.cli import fail, preflight
 from nfac.config import AGENTS, WORLDS, ConfigError, TrainConfig, from_dict
 from nfac.results import config_hash, manifest, provenance, write_json
-from nfac.workers import Chunk, ChunkResult, paths, run_chunk, seed_text
+from nfac.tuned import apply_tuned
+from nfac.workers import Chunk, ChunkResult, chunk_problem, paths, run_chunk, seed_text
 
 log = logging.getLogger("nfac.campaign")
 
@@ -58,7 +60,7 @@ COST = {
 }
 
 
-class CampaignError(ValueError):
+class CampaignError(ConfigError):
     """An unusable campaign definition or directory; the message is one line."""
 
 
@@ -74,6 +76,7 @@ class Campaign:
     name: str
     runs: dict[str, dict]
     chunk_size: int = 25
+    tuned: dict[str, dict] = field(default_factory=dict)  # run -> the tuned file it used
 
     @classmethod
     def of(cls, name: str, configs: list[TrainConfig], chunk_size: int = 25) -> Campaign:
@@ -85,7 +88,8 @@ class Campaign:
         return cls(name, runs, chunk_size)
 
     def config(self) -> dict[str, Any]:
-        return {"name": self.name, "chunk_size": self.chunk_size, "runs": self.runs}
+        config = {"name": self.name, "chunk_size": self.chunk_size, "runs": self.runs}
+        return {**config, "tuned": self.tuned} if self.tuned else config
 
     def seeds(self) -> list[int]:
         return sorted({s for run in self.runs.values() for s in _seeds(run)})
@@ -136,18 +140,28 @@ def define(spec: dict[str, Any]) -> Campaign:
     for key in overrides:
         _require(key in keys, "campaign.overrides key", key, "an agent or <agent>-<world>")
 
-    configs = []
+    configs, tuned = [], {}
     for agent in agents:
         for world in worlds:
-            plain = compose_run(
-                agent, world, overrides.get(agent), overrides.get(f"{agent}-{world}")
-            )
+            extra = (overrides.get(agent), overrides.get(f"{agent}-{world}"))
+            plain = compose_run(agent, world, *extra)
             plain.update(seed=seed, population=seeds, episodes=episodes[world])
             try:
+                plain, record = _tuned(plain, extra)
                 configs.append(from_dict(plain))
             except ConfigError as e:
                 raise CampaignError(f"run {agent}-{world}: {e}") from None
-    return Campaign.of(name, configs, chunk_size)
+            if record:
+                tuned[f"{agent}-{world}"] = record
+    campaign = Campaign.of(name, configs, chunk_size)
+    return dataclasses.replace(campaign, tuned=tuned)
+
+
+def _tuned(plain: dict, extra: tuple[dict | None, ...]) -> tuple[dict, dict | None]:
+    """A run's tuned file (``overrides: {<agent>-<world>: {tuned: <path>}}``) merged in; the
+    agent settings the campaign's overrides give still win."""
+    keep = {k for e in extra if e for k in (e.get("agent") or {})}
+    return apply_tuned(plain, keep, setting="tuned")
 
 
 def compose_run(agent: str, world: str, *overrides: dict | None) -> dict[str, Any]:
@@ -193,10 +207,45 @@ def claimed(out: Path) -> Iterator[None]:
         yield
 
 
+def check_directory(out: Path, campaign: Campaign, fresh: bool) -> dict[str, Any] | None:
+    """Whether ``campaign`` can start or resume in ``out``, without changing anything there:
+    refuses a directory of another config or a damaged manifest (unless ``fresh``). Returns the
+    manifest to resume from, or ``None`` for a new campaign."""
+    checks.writable_dir(out, "out")
+    path = out / "manifest.json"
+    if fresh or not out.is_dir():
+        return None
+    config = campaign.config()
+    if path.exists():
+        try:
+            record = json.loads(path.read_text())
+            if not isinstance(record, dict):
+                raise ValueError("not a JSON object")
+        except (OSError, ValueError) as e:
+            raise CampaignError(
+                f"{path} is damaged ({type(e).__name__}); pass fresh=true to delete the "
+                "campaign's results and start again, or choose another out="
+            ) from None
+        if record.get("config_hash") != config_hash(config):
+            old = record.get("config", {})
+            where = _difference(old if isinstance(old, dict) else {}, config) or "the config"
+            raise CampaignError(
+                f"{out} holds a campaign with a different config ({where} changed); "
+                "pass fresh=true to delete its results and start again, or choose another out="
+            )
+        return record
+    if list((out / "chunks").glob("*.parquet")):
+        raise CampaignError(
+            f"{out}/chunks holds results but there is no manifest.json; "
+            "pass fresh=true to start again, or choose another out="
+        )
+    return None
+
+
 def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any]) -> None:
     """Start, resume (same config only) or restart (``fresh``) the campaign in ``out``."""
     path = out / "manifest.json"
-    config = campaign.config()
+    record = check_directory(out, campaign, fresh)
     if fresh:
         for sub in ("chunks", "checkpoints", "errors"):
             shutil.rmtree(out / sub, ignore_errors=True)
@@ -204,22 +253,10 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
     for sub in ("chunks", "checkpoints"):  # temporaries of writes that a kill interrupted
         for tmp in (out / sub).glob(".*.tmp"):
             tmp.unlink()
-    if path.is_file():
-        record = json.loads(path.read_text())
-        if record.get("config_hash") != config_hash(config):
-            where = _difference(record.get("config", {}), config) or "the config"
-            raise CampaignError(
-                f"{out} holds a campaign with a different config ({where} changed); "
-                "pass fresh=true to delete its results and start again, or choose another out="
-            )
+    if record is not None:
         _warn_provenance(record)
-    elif list((out / "chunks").glob("*.parquet")):
-        raise CampaignError(
-            f"{out}/chunks holds results but there is no manifest.json; "
-            "pass fresh=true to start again, or choose another out="
-        )
     else:
-        record = manifest(config, campaign.seeds())
+        record = manifest(campaign.config(), campaign.seeds())
     # The manifest keeps the first session's provenance; every session is listed under it.
     record["sessions"] = [*record.get("sessions", []), session]
     write_json(record, path)
@@ -327,7 +364,7 @@ def run_campaign(
             **{k: provenance()[k] for k in ("git_commit", "hostname")},
         }
         prepare(out, campaign, fresh, session)
-        todo = [c for c in chunks if not paths(out, c.name)[0].is_file()]
+        todo = _todo(out, chunks)
         for c in chunks:  # a kill between a chunk's Parquet and its cleanup leaves these
             if c not in todo:
                 for leftover in paths(out, c.name)[1:]:
@@ -355,6 +392,22 @@ def run_campaign(
     else:
         log.info("campaign %s complete in %.1f min: nfac-report %s", campaign.name, minutes, out)
     return failures
+
+
+def _todo(out: Path, chunks: list[Chunk]) -> list[Chunk]:
+    """The chunks to run: those without results, and those whose results fail the check of
+    their rows, seeds and config (a truncated or foreign file), which are deleted and redone."""
+    todo = []
+    for c in chunks:
+        path = paths(out, c.name)[0]
+        if path.is_file():
+            problem = chunk_problem(path, c)
+            if problem is None:
+                continue
+            log.warning("chunk %s: its results %s are %s; running it again", c.name, path, problem)
+            path.unlink()
+        todo.append(c)
+    return todo
 
 
 def _execute(
@@ -515,7 +568,25 @@ def _main(cfg: DictConfig) -> None:
         sys.exit(1)
 
 
+def _check_command(plain: dict, args: list[str], run_dir: Path) -> None:
+    """Everything ``nfac-campaign`` refuses, checked before Hydra writes into the directory."""
+    checks.worlds_load()
+    campaign = define(plain["campaign"])
+    _check_backend(plain["backend"], plain["workers"])
+    every = plain["checkpoint_every"]
+    if not _is_int(every) or every < 1:
+        raise CampaignError(f"invalid checkpoint_every={every!r}: must be >= 1")
+    check_directory(Path(plain["out"]), campaign, plain["fresh"])
+    for run in campaign.runs.values():
+        chunk = dict(run, population=min(run["population"], campaign.chunk_size))
+        checks.train_fits(from_dict(chunk), "campaign.chunk_size")
+
+
 def main() -> None:
     """``nfac-campaign campaign=quick [workers=2] [backend=dask] [fresh=true]``"""
-    preflight("nfac-campaign", "campaign")
-    _main()
+    preflight("nfac-campaign", "campaign", "out", _check_command)
+    try:
+        _main()
+    except KeyboardInterrupt:  # before the campaign started (Hydra setting up)
+        print("nfac-campaign: interrupted; rerun the same command to resume", file=sys.stderr)
+        sys.exit(130)

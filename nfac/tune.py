@@ -103,7 +103,8 @@ class TuneConfig:
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
     pruner: PrunerConfig = field(default_factory=PrunerConfig)
     reevaluate: ReevaluateConfig = field(default_factory=ReevaluateConfig)
-    export: str | None = "tuned"  # tuned: conf/tuned/<agent>-<world>.yaml; a .yaml path; None
+    export: str | None = "out"  # out: <out>/<agent>-<world>.yaml; a .yaml path; None: no file
+    storage_timeout: int = 30  # seconds: an RDB server's connect and statement timeout
     baseline: bool = True  # the first trial runs the agent's defaults (plus the fixed settings)
     progress: bool = True
 
@@ -132,8 +133,7 @@ class TuneConfig:
                 f"fresh seeds {r.seed}..{r.seed + r.population - 1} overlap the tuning seeds "
                 f"{self.seeds[0]}..{self.seeds[-1]}: set reevaluate.seed beyond them"
             )
-        if self.export not in (None, "tuned") and not str(self.export).endswith(".yaml"):
-            raise TuneError(f"invalid export={self.export!r}: use tuned, a .yaml path, or null")
+        self._check_files()
         if self.workers > 1 and storage_url(self.storage, self.out).startswith("sqlite"):
             raise TuneError(
                 f"workers={self.workers} cannot share a SQLite file (Optuna's FAQ): "
@@ -142,6 +142,28 @@ class TuneConfig:
         if not self.space.params:
             raise TuneError(f"nothing to tune: every parameter of {self.space.source} is fixed")
         return self
+
+    def _check_files(self) -> None:
+        """Everything the study will write can be written, checked before any trial runs; and
+        a storage path names an existing directory (no directories made without a word)."""
+        from nfac import checks
+
+        if self.export not in (None, "out") and not str(self.export).endswith(".yaml"):
+            raise TuneError(
+                f"invalid export={self.export!r}: use out (the study's directory), a .yaml path, "
+                "or null; a run uses a tuned file only when asked: nfac-train tuned=<file>"
+            )
+        if self.storage_timeout < 1:
+            raise TuneError(f"invalid storage_timeout={self.storage_timeout}: must be >= 1")
+        checks.writable_dir(self.out, "out")
+        if self.export not in (None, "out"):
+            checks.writable_file(self.export, "export")
+        url = storage_url(self.storage, self.out)
+        if self.storage not in ("sqlite", "journal"):  # the defaults live in out=, made for them
+            if url.startswith("sqlite:///"):
+                checks.writable_file(url.removeprefix("sqlite:///"), "storage", create_dirs=False)
+            elif url.startswith("journal:"):
+                checks.writable_file(url.removeprefix("journal:"), "storage", create_dirs=False)
 
     @property
     def world(self) -> str:
@@ -287,18 +309,21 @@ def storage_text(spec: str, out: Path) -> str:
     return make_url(url).render_as_string(hide_password=True)
 
 
-def open_storage(spec: str, out: Path) -> optuna.storages.BaseStorage:
+def open_storage(spec: str, out: Path, timeout: int = 30) -> optuna.storages.BaseStorage:
+    """The study's storage. A PostgreSQL server gets ``timeout`` seconds to connect and to
+    answer each statement: a server that accepts connections but never answers is an error,
+    not a hang."""
     url = storage_url(spec, out)
     try:
         if url.startswith("journal:"):
-            path = Path(url.removeprefix("journal:"))
-            path.parent.mkdir(parents=True, exist_ok=True)
             from optuna.storages.journal import JournalFileBackend
 
-            return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
-        if url.startswith("sqlite:///"):
-            Path(url.removeprefix("sqlite:///")).parent.mkdir(parents=True, exist_ok=True)
-        return optuna.storages.RDBStorage(url)
+            return optuna.storages.JournalStorage(JournalFileBackend(url.removeprefix("journal:")))
+        kwargs = {}
+        if url.startswith("postgresql"):
+            options = f"-c statement_timeout={timeout * 1000}"
+            kwargs = {"connect_args": {"connect_timeout": timeout, "options": options}}
+        return optuna.storages.RDBStorage(url, engine_kwargs=kwargs)
     except Exception as e:  # bad URL, server down, missing driver, wrong password...
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise TuneError(f"cannot open storage {storage_text(spec, out)}: {first}") from None
@@ -306,7 +331,7 @@ def open_storage(spec: str, out: Path) -> optuna.storages.BaseStorage:
 
 def open_study(cfg: TuneConfig, worker: int = 0) -> optuna.Study:
     """Create the study or load it to resume; refuse one made with different settings."""
-    storage = open_storage(cfg.storage, cfg.out)
+    storage = open_storage(cfg.storage, cfg.out, cfg.storage_timeout)
     pruner = (
         optuna.pruners.MedianPruner(
             n_startup_trials=cfg.pruner.startup_trials, n_warmup_steps=cfg.pruner.warmup_episodes
@@ -491,7 +516,8 @@ class Progress:
     def __enter__(self) -> Progress:
         if self.cfg.progress:
             self.study = optuna.load_study(
-                study_name=self.cfg.study, storage=open_storage(self.cfg.storage, self.cfg.out)
+                study_name=self.cfg.study,
+                storage=open_storage(self.cfg.storage, self.cfg.out, self.cfg.storage_timeout),
             )
             self.refresh()
             self.thread.start()
@@ -600,14 +626,22 @@ def _fill(cls: type, values: dict[str, Any], prefix: str = "", **given: Any) -> 
 
 def _fixed_names(overrides: Sequence[str]) -> list[str]:
     """Agent settings given on the command line (``agent.actor_epochs=300``)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from nfac.cli import agent_overrides
 
-    names = []
-    for o in OverridesParser.create().parse_overrides(list(overrides)):
-        key = o.key_or_group
-        if key.startswith("agent.") and not o.is_delete():
-            names.append(key.removeprefix("agent."))
-    return names
+    return agent_overrides(list(overrides))
+
+
+def _check_command(plain: dict[str, Any], args: list[str], run_dir: Path) -> None:
+    """Everything ``nfac-tune`` refuses, checked before Hydra creates a directory."""
+    from nfac import checks
+
+    checks.worlds_load()
+    cfg = tune_config(plain, _fixed_names(args))
+    checks.train_fits(cfg.train)
+    checks.train_fits(
+        dataclasses.replace(cfg.train, population=cfg.reevaluate.population),
+        "reevaluate.population",
+    )
 
 
 def _main(cfg) -> None:  # the Hydra task
@@ -661,5 +695,9 @@ def main() -> None:
     from nfac.cli import preflight
 
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
-    preflight("nfac-tune", "tune")
-    hydra.main(version_base="1.3", config_path="pkg://conf", config_name="tune")(_main)()
+    preflight("nfac-tune", "tune", "out", _check_command)
+    try:
+        hydra.main(version_base="1.3", config_path="pkg://conf", config_name="tune")(_main)()
+    except KeyboardInterrupt:  # before the study started (Hydra setting up)
+        print("nfac-tune: interrupted; rerun the same command to resume", file=sys.stderr)
+        sys.exit(130)

@@ -1,5 +1,6 @@
 """What a finished study leaves behind: its best trials re-evaluated on fresh seeds, the winner as
-a Hydra config (``conf/tuned/<agent>-<world>.yaml``), Optuna's plots and ``tuning_summary.json``.
+a YAML file of agent settings (``<out>/<agent>-<world>.yaml`` by default; ``nfac-train
+tuned=<file>`` uses it, never by itself), Optuna's plots and ``tuning_summary.json``.
 
 The analysis report (``nfac-report``) reads ``tuning_summary.json`` and ``plots/*.png`` from the
 study's output directory.
@@ -8,12 +9,9 @@ study's output directory.
 from __future__ import annotations
 
 import dataclasses
-import os
-import tempfile
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from datetime import datetime
-from importlib import resources
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -23,7 +21,7 @@ import yaml
 from optuna.trial import FrozenTrial, TrialState
 
 from nfac.config import AgentConfig, TrainConfig
-from nfac.results import provenance, write_json
+from nfac.results import atomic_write, provenance, write_json
 from nfac.tune import (
     OBJECTIVE,
     VOID,
@@ -46,10 +44,9 @@ def finish(cfg: TuneConfig, study: optuna.Study, seconds: float) -> dict[str, An
     if chosen is not None:
         trial, fresh = chosen
         path = export_path(cfg)
-        text = tuned_yaml(cfg, study, trial, fresh)
-        _write_text(cfg.out / f"{cfg.train.agent.name}-{cfg.world}.yaml", text)
-        if path is not None:
-            _write_text(path, text)
+        if path is not None:  # export=null: no file
+            text = tuned_yaml(cfg, study, trial, fresh)
+            atomic_write(path, lambda tmp, text=text: Path(tmp).write_text(text))
         exported = {
             "trial": trial.number,
             "tuning_score": trial.value,
@@ -140,16 +137,12 @@ def _choose(
 
 
 def export_path(cfg: TuneConfig) -> Path | None:
-    """``tuned``: the installed ``conf/tuned/<agent>-<world>.yaml``, which nfac-train and the
-    campaign runner compose (``optional tuned@agent``)."""
+    """``out``: ``<out>/<agent>-<world>.yaml``; a ``.yaml`` path; ``None``: nothing. Never the
+    installed package: a study does not change anyone's defaults."""
     if cfg.export is None:
         return None
-    if cfg.export == "tuned":
-        return (
-            Path(str(resources.files("conf")))
-            / "tuned"
-            / f"{cfg.train.agent.name}-{cfg.world}.yaml"
-        )
+    if cfg.export == "out":
+        return cfg.out / f"{cfg.train.agent.name}-{cfg.world}.yaml"
     return Path(cfg.export)
 
 
@@ -183,8 +176,8 @@ def tuned_yaml(
         f"# versions: nfac-platform {v.get('nfac-platform')}, optuna {v.get('optuna')}, "
         f"torch {v.get('torch')}, mujoco {v.get('mujoco')}, python {v.get('python')}; "
         f"git {p['git_commit'] or 'unknown'}{' (dirty)' if p['git_dirty'] else ''}.",
-        f"# nfac-train env={cfg.world} agent={cfg.train.agent.name} composes these keys into "
-        "agent (conf/train.yaml: optional tuned@agent).",
+        f"# use: nfac-train env={cfg.world} agent={cfg.train.agent.name} tuned=<this file> "
+        "(these keys replace the agent's defaults; the manifest records the file's hash).",
     ]
     if cfg.fixed:
         lines.append(f"# held fixed during the study: {', '.join(sorted(cfg.fixed))}.")
@@ -194,15 +187,6 @@ def tuned_yaml(
         )
     body = yaml.safe_dump(tuned_settings(cfg, trial), sort_keys=False, default_flow_style=False)
     return "\n".join(lines) + "\n" + body
-
-
-def _write_text(path: Path, text: str) -> None:
-    """Write through a temporary file and rename: a reader never sees half a config."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 # --- plots and summary --------------------------------------------------------------------------
