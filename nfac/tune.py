@@ -128,10 +128,12 @@ class TuneConfig:
         r = self.reevaluate
         if r.top < 0 or r.population < 1 or r.seed < 0:
             raise TuneError("invalid reevaluate: needs top >= 0, population >= 1, seed >= 0")
-        if set(self.fresh_seeds) & set(self.seeds):
+        self._check_resources()
+        first, last = self.train.seed, self.train.seed + self.train.population - 1
+        if r.seed <= last and first <= r.seed + r.population - 1:  # ranges: no seed lists yet
             raise TuneError(
                 f"fresh seeds {r.seed}..{r.seed + r.population - 1} overlap the tuning seeds "
-                f"{self.seeds[0]}..{self.seeds[-1]}: set reevaluate.seed beyond them"
+                f"{first}..{last}: set reevaluate.seed beyond them"
             )
         self._check_files()
         if self.workers > 1 and storage_url(self.storage, self.out).startswith("sqlite"):
@@ -142,6 +144,14 @@ class TuneConfig:
         if not self.space.params:
             raise TuneError(f"nothing to tune: every parameter of {self.space.source} is fixed")
         return self
+
+    def _check_resources(self) -> None:
+        """The tuning and the fresh populations fit in memory (before any seed list is made)."""
+        from nfac import checks
+
+        checks.train_fits(self.train)
+        fresh = dataclasses.replace(self.train, population=self.reevaluate.population)
+        checks.train_fits(fresh, "reevaluate.population")
 
     def _check_files(self) -> None:
         """Everything the study will write can be written, checked before any trial runs; and
@@ -314,6 +324,8 @@ def open_storage(spec: str, out: Path, timeout: int = 30) -> optuna.storages.Bas
     answer each statement: a server that accepts connections but never answers is an error,
     not a hang."""
     url = storage_url(spec, out)
+    if spec in ("sqlite", "journal"):  # the default storages live in the study's own out=
+        Path(out).mkdir(parents=True, exist_ok=True)
     try:
         if url.startswith("journal:"):
             from optuna.storages.journal import JournalFileBackend
@@ -636,12 +648,7 @@ def _check_command(plain: dict[str, Any], args: list[str], run_dir: Path) -> Non
     from nfac import checks
 
     checks.worlds_load()
-    cfg = tune_config(plain, _fixed_names(args))
-    checks.train_fits(cfg.train)
-    checks.train_fits(
-        dataclasses.replace(cfg.train, population=cfg.reevaluate.population),
-        "reevaluate.population",
-    )
+    tune_config(plain, _fixed_names(args))  # validated, resources and files included
 
 
 def _main(cfg) -> None:  # the Hydra task

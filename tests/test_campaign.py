@@ -214,7 +214,7 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
     )
     try:
         deadline = time.monotonic() + 120
-        while not list((out / "checkpoints").glob("*.pkl")) and proc.poll() is None:
+        while not list((out / "checkpoints").glob("*.npz")) and proc.poll() is None:
             assert time.monotonic() < deadline, "no checkpoint within 120 s"
             time.sleep(0.05)
         loky = [
@@ -290,7 +290,7 @@ def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
 def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
     out = tmp_path / "c"
     # a real failure inside one worker: its checkpoint cannot be written over a directory
-    (out / "checkpoints" / "random-cartpole-000-001.pkl").mkdir(parents=True)
+    (out / "checkpoints" / "random-cartpole-000-001.npz").mkdir(parents=True)
     args = [
         "campaign.agents=[random]",
         "campaign.worlds=[cartpole]",
@@ -310,7 +310,7 @@ def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
     assert (out / "errors" / "random-cartpole-000-001.txt").read_text().startswith("Traceback")
     done = sorted(p.name for p in (out / "chunks").glob("*.parquet"))
     assert done == ["random-cartpole-002-003.parquet", "random-cartpole-004-005.parquet"]
-    (out / "checkpoints" / "random-cartpole-000-001.pkl").rmdir()  # fixed: a rerun retries it
+    (out / "checkpoints" / "random-cartpole-000-001.npz").rmdir()  # fixed: a rerun retries it
     again = nfac_campaign(*args, cwd=tmp_path)
     assert again.returncode == 0, again.stderr
     assert "3 chunks (2 done" in again.stdout

@@ -4,12 +4,10 @@ server), with real (tiny) population runs: scores, pruning, failures, budget, re
 import contextlib
 import json
 import os
-import shutil
 import subprocess
 import sys
 import uuid
 import warnings
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -17,11 +15,11 @@ import optuna
 import pandas as pd
 import pytest
 import yaml
-from hydra import compose, initialize_config_dir, initialize_config_module
+from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
 from optuna.trial import TrialState
 
-from nfac.config import from_dict
+from nfac.cli import compose_train
 from nfac.search_space import SpaceError, load_space, parse_space
 from nfac.tune import (
     VOID,
@@ -249,7 +247,8 @@ def test_a_small_sqlite_study_prunes_records_failures_exports_and_plots(tmp_path
     assert on_disk["exported"]["trial"] == summary["exported"]["trial"]
     for name in ("optimization_history", "param_importances", "parallel_coordinate"):
         assert (cfg.out / "plots" / f"{name}.png").stat().st_size > 1000, summary["plots"]
-    assert (cfg.out / "cacla-cartpole.yaml").read_text() == Path(cfg.export).read_text()
+    assert Path(cfg.export).is_file()
+    assert not (cfg.out / "cacla-cartpole.yaml").exists()  # one file, where export= says
 
 
 def test_the_exported_config_composes_to_its_trials_agent(tmp_path):
@@ -264,16 +263,10 @@ def test_the_exported_config_composes_to_its_trials_agent(tmp_path):
     text = Path(cfg.export).read_text()
     assert "study 't'" in text and "trial 0" in text and "optuna 5" in text and "git " in text
     assert "held fixed during the study: critic_hidden" in text
-    # Hydra composes the tuned file over agent/cacla.yaml in a copy of the conf package
-    conf = tmp_path / "conf"
-    shutil.copytree(Path(str(resources.files("conf"))), conf, dirs_exist_ok=True)
-    for other in (conf / "tuned").glob("*.yaml"):
-        if other != Path(cfg.export):
-            other.unlink()
-    with initialize_config_dir(str(conf), version_base="1.3"):
-        composed = compose("train", overrides=["agent=cacla", "env=cartpole"])
-    train = from_dict(OmegaConf.to_container(composed, resolve=True))
+    # nfac-train composes it over agent/cacla.yaml only when asked (tuned=<file>)
+    train, _ = compose_train(["agent=cacla", "env=cartpole", f"tuned={cfg.export}"])
     assert train.agent == with_agent(cfg.train, trial.params).agent
+    assert compose_train(["agent=cacla", "env=cartpole"])[0].agent != train.agent
     assert train.agent.critic_hidden == 7 and train.agent.alpha_critic == 0.0123456789
     assert train.agent.variance is True
 

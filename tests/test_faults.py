@@ -1,0 +1,448 @@
+"""Fault injection across the commands: every bad input or fault is a one-line error that names
+the setting or file and the fix, exits non-zero, and leaves no partial or changed file.
+
+The table runs the entry points in this process (``sys.argv`` set, ``SystemExit`` caught); these
+faults are all refused before Hydra starts. Faults that need a running command (Ctrl-C, a resume)
+have their own tests below.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from nfac import campaign as campaign_module
+from nfac import cli, tune
+from nfac.campaign import Campaign, define, run_campaign
+from nfac.config import AgentConfig, ConfigError, EnvConfig, TrainConfig
+from nfac.results import umask, write_json
+from nfac.workers import chunk_problem, paths
+
+MAINS = {"nfac-train": cli.train, "nfac-campaign": campaign_module.main, "nfac-tune": tune.main}
+TINY_CAMPAIGN = [
+    "campaign.agents=[random]",
+    "campaign.worlds=[cartpole]",
+    "campaign.episodes.cartpole=3",
+    "campaign.seeds=2",
+    "backend=sequential",
+    "progress=false",
+]
+
+
+@dataclass
+class Case:
+    """A fault: the command, its arguments (``{tmp}`` is the test's directory), what to set up,
+    the exit code, the words the one-line message must hold, and the paths (relative to
+    ``{tmp}``) that must not exist afterwards."""
+
+    id: str
+    command: str
+    args: list[str]
+    words: list[str]
+    code: int = 2
+    setup: Callable[[Path], None] | None = None
+    absent: list[str] = field(default_factory=lambda: ["run", "out/.hydra"])
+
+
+def _file(name: str, text: str = "x") -> Callable[[Path], None]:
+    def setup(tmp: Path) -> None:
+        (tmp / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp / name).write_text(text)
+
+    return setup
+
+
+def _campaign_dir(manifest: str | None) -> Callable[[Path], None]:
+    """A finished tiny campaign in ``{tmp}/out`` with Hydra's record; ``manifest``: replace its
+    manifest.json by this text."""
+
+    def setup(tmp: Path) -> None:
+        from hydra import compose, initialize_config_module
+        from omegaconf import OmegaConf
+
+        with initialize_config_module("conf", version_base="1.3"):
+            spec = compose("campaign", overrides=TINY_CAMPAIGN).campaign
+            campaign = define(OmegaConf.to_container(spec, resolve=True))
+        failures = run_campaign(campaign, tmp / "out", backend_name="sequential", progress=False)
+        assert failures == []
+        _file("out/.hydra/config.yaml", "the first session's record\n")(tmp)
+        if manifest is not None:
+            (tmp / "out" / "manifest.json").write_text(manifest)
+
+    return setup
+
+
+RUN = "hydra.run.dir={tmp}/run"
+CASES = [
+    # nfac-train: values that would hang, overflow or exhaust memory
+    Case("sigma-inf", "nfac-train", ["agent.sigma=inf", RUN], ["agent.sigma=inf", "finite"]),
+    Case("sigma-nan", "nfac-train", ["agent.sigma=nan", RUN], ["agent.sigma=nan"]),
+    Case("gamma-range", "nfac-train", ["agent.gamma=1.5", RUN], ["agent.gamma=1.5", "(0, 1]"]),
+    Case("seed-2**64", "nfac-train", [f"seed={2**64}", RUN], [f"seed={2**64}", "2**63"]),
+    Case(
+        "population-1e9",
+        "nfac-train",
+        [f"population={10**9}", RUN],
+        ["population=1000000000 cannot fit in memory", "smaller population"],
+    ),
+    Case("unknown-world", "nfac-train", ["env=pendulum", RUN], ["choose one of acrobot, cartpole"]),
+    Case("unknown-setting", "nfac-train", ["+agent.alpha=3", RUN], ["unknown setting agent.alpha"]),
+    Case(
+        "run-dir-is-a-file",
+        "nfac-train",
+        ["hydra.run.dir={tmp}/taken"],
+        ["taken is a file, not a directory", "choose another hydra.run.dir"],
+        setup=_file("taken"),
+        absent=[],
+    ),
+    Case(
+        "run-dir-read-only",  # /proc refuses new files even to root
+        "nfac-train",
+        ["hydra.run.dir=/proc/nfac-run"],
+        ["cannot write in /proc", "choose another hydra.run.dir"],
+        absent=[],
+    ),
+    Case(
+        "run-dir-holds-a-run",
+        "nfac-train",
+        [RUN],
+        ["holds another run's results", "choose another hydra.run.dir"],
+        setup=_file("run/results.parquet", "another run's"),
+        absent=["run/.hydra"],
+    ),
+    Case(
+        "tuned-file-missing",
+        "nfac-train",
+        ["tuned={tmp}/nope.yaml", RUN],
+        ["tuned=", "nope.yaml: cannot read it", "give the .yaml file nfac-tune wrote"],
+    ),
+    Case(
+        "tuned-file-unknown-key",
+        "nfac-train",
+        ["tuned={tmp}/t.yaml", RUN],
+        ["unknown setting agent.alpha"],
+        setup=_file("t.yaml", "alpha: 1\n"),
+    ),
+    # nfac-campaign
+    Case(
+        "campaign-out-is-a-file",
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, "out={tmp}/taken"],
+        ["out=", "taken is a file, not a directory", "choose another out"],
+        setup=_file("taken"),
+    ),
+    Case(
+        "campaign-out-read-only",
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, "out=/proc/nfac-campaign"],
+        ["cannot write in /proc", "choose another out"],
+    ),
+    Case(
+        "campaign-unknown-name-with-a-list",
+        "nfac-campaign",
+        ["campaign=nope", "campaign.agents=[nfac,cacla]", "out={tmp}/out"],
+        ["campaign", "choose one of figure2, quick"],
+        absent=["out"],
+    ),
+    Case(
+        "campaign-bad-seed",
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, f"campaign.seed={2**64}", "out={tmp}/out"],
+        [f"seed={2**64}", "2**63"],
+        absent=["out"],
+    ),
+    Case(
+        "campaign-chunk-cannot-fit",
+        "nfac-campaign",
+        [
+            *TINY_CAMPAIGN[1:],
+            "campaign.agents=[nfac]",
+            f"campaign.seeds={10**9}",
+            f"campaign.chunk_size={10**9}",
+            "out={tmp}/out",
+        ],
+        ["campaign.chunk_size=1000000000 cannot fit in memory"],
+        absent=["out"],
+    ),
+    Case(
+        "campaign-bad-backend",
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, "backend=spark", "out={tmp}/out"],
+        ["invalid backend='spark'", "loky"],
+        absent=["out"],
+    ),
+    Case(
+        "campaign-manifest-damaged",
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, "out={tmp}/out"],
+        ["manifest.json is damaged", "fresh=true"],
+        setup=_campaign_dir('{"config_hash": "trunc'),
+        absent=[],
+    ),
+    Case(
+        "campaign-changed-config",
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, "campaign.seeds=3", "out={tmp}/out"],
+        ["different config", "runs.random-cartpole.population changed", "fresh=true"],
+        setup=_campaign_dir(None),
+        absent=[],
+    ),
+    # nfac-tune
+    Case(
+        "tune-export-unwritable",
+        "nfac-tune",
+        ["out={tmp}/tune", "export={tmp}/taken/x.yaml"],
+        ["export=", "taken is a file, not a directory"],
+        setup=_file("taken"),
+        absent=["tune"],
+    ),
+    Case(
+        "tune-export-into-the-package-refused",
+        "nfac-tune",
+        ["out={tmp}/tune", "export=tuned"],
+        ["invalid export='tuned'", "nfac-train tuned=<file>"],
+        absent=["tune"],
+    ),
+    Case(
+        "tune-sqlite-dir-missing",
+        "nfac-tune",
+        ["out={tmp}/tune", "storage=sqlite:///{tmp}/no/such/dir/study.db"],
+        ["storage=", "does not exist: create it first"],
+        absent=["tune", "no"],
+    ),
+    Case(
+        "tune-journal-dir-missing",
+        "nfac-tune",
+        ["out={tmp}/tune", "storage={tmp}/no/such/journal.log"],
+        ["storage=", "does not exist: create it first"],
+        absent=["tune", "no"],
+    ),
+    Case(
+        "tune-out-is-a-file",
+        "nfac-tune",
+        ["out={tmp}/taken"],
+        ["out=", "taken is a file, not a directory"],
+        setup=_file("taken"),
+        absent=[],
+    ),
+    Case(
+        "tune-sigma-inf",
+        "nfac-tune",
+        ["out={tmp}/tune", "agent.sigma=inf"],
+        ["agent.sigma=inf", "finite"],
+        absent=["tune"],
+    ),
+    Case(
+        "tune-population-1e9",
+        "nfac-tune",
+        ["out={tmp}/tune", f"population={10**9}"],
+        ["population=1000000000 cannot fit in memory"],
+        absent=["tune"],
+    ),
+]
+
+
+def snapshot(root: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): p.read_bytes() for p in root.rglob("*") if p.is_file()}
+
+
+def invoke(command: str, args: list[str], monkeypatch, capsys) -> tuple[int, list[str]]:
+    monkeypatch.setattr(sys, "argv", [command, *args])
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exit_:
+        MAINS[command]()
+    return exit_.value.code, capsys.readouterr().err.strip().splitlines()
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: c.id)
+def test_a_fault_is_a_one_line_error_and_changes_nothing(case, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+    if case.setup:
+        case.setup(tmp_path)
+    before = snapshot(tmp_path)
+    args = [a.replace("{tmp}", str(tmp_path)) for a in case.args]
+    code, lines = invoke(case.command, args, monkeypatch, capsys)
+    assert code == case.code
+    assert len(lines) == 1 and lines[0].startswith(f"{case.command}: error: "), lines
+    for word in case.words:
+        assert word in lines[0], lines[0]
+    assert snapshot(tmp_path) == before  # nothing written, nothing changed
+    for path in case.absent:
+        assert not (tmp_path / path).exists(), path
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_the_full_traceback_on_request(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("HYDRA_FULL_ERROR", "1")
+    monkeypatch.setattr(sys, "argv", ["nfac-train", "agent.sigma=inf", f"hydra.run.dir={tmp_path}"])
+    with pytest.raises(ConfigError, match="agent.sigma=inf"):
+        cli.train()
+
+
+@pytest.mark.parametrize("damage", ["missing", "damaged"])
+def test_a_missing_or_damaged_world_file_is_a_one_line_error(damage, tmp_path, monkeypatch, capsys):
+    import envs.worlds
+
+    bad = tmp_path / "cartpole.xml"
+    if damage == "damaged":
+        bad.write_text("<mujoco><worldbody><body")
+    real = envs.worlds.mjcf_path
+    fake = lambda world: bad if world == "cartpole" else real(world)  # noqa: E731
+    monkeypatch.setattr(envs.worlds, "mjcf_path", fake)
+    monkeypatch.setattr(envs, "mjcf_path", fake)
+    code, lines = invoke("nfac-train", [f"hydra.run.dir={tmp_path}/run"], monkeypatch, capsys)
+    assert code == 2 and len(lines) == 1, lines
+    assert f"cannot load the cartpole world from {bad}" in lines[0]
+    assert "restore the file" in lines[0]
+    assert not (tmp_path / "run").exists()
+
+
+# --- faults of a running command ----------------------------------------------------------------
+
+
+def test_ctrl_c_in_nfac_train_is_one_line_and_leaves_no_run_directory(tmp_path):
+    run = tmp_path / "run"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "from nfac.cli import train; train()",
+            "env=cartpole",
+            "population=2",
+            "episodes=100000",
+            "progress=false",
+            f"hydra.run.dir={run}",
+        ],
+        cwd=tmp_path,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 120
+    while not (run / ".hydra").is_dir():  # Hydra set up: the run is training
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "nfac-train: interrupted; nothing was written" in lines[0], err
+    assert not run.exists()
+
+
+def test_two_runs_never_share_a_run_directory():
+    """The default run directory is named to the microsecond."""
+    from hydra import compose, initialize_config_module
+    from omegaconf import OmegaConf
+
+    with initialize_config_module("conf", version_base="1.3"):
+        dirs = {
+            OmegaConf.select(compose("train", return_hydra_config=True), "hydra.run.dir")
+            for _ in range(3)
+        }
+    assert len(dirs) == 3
+
+
+def test_resume_redoes_a_truncated_or_foreign_chunk_and_says_so(tmp_path, caplog):
+    cfg = TrainConfig(EnvConfig("cartpole"), AgentConfig("random"), 0, 4, 3, progress=False)
+    campaign = Campaign.of("t", [cfg], chunk_size=2)
+    out = tmp_path / "c"
+    assert run_campaign(campaign, out, backend_name="sequential", progress=False) == []
+    first, second = (paths(out, c.name)[0] for c in campaign.chunks())
+    want = {p.name: pd.read_parquet(p) for p in (first, second)}
+    assert chunk_problem(first, campaign.chunks()[0]) is None
+    data = first.read_bytes()
+    first.write_bytes(data[: len(data) // 2])  # a truncated file
+    rows = want[second.name]
+    rows[rows.episode < 3].to_parquet(second)  # a readable file short of its last episode
+    assert chunk_problem(first, campaign.chunks()[0]) == "unreadable (ArrowInvalid)"
+    assert chunk_problem(second, campaign.chunks()[1]) == "short of episodes (truncated)"
+    with caplog.at_level("WARNING", logger="nfac.campaign"):
+        assert run_campaign(campaign, out, backend_name="sequential", progress=False) == []
+    notes = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
+    assert any("random-cartpole-000-001" in n and "unreadable" in n for n in notes), notes
+    assert any("random-cartpole-002-003" in n and "short of episodes" in n for n in notes), notes
+    cols = [c for c in want[first.name] if c != "wall_time"]
+    for p in (first, second):
+        pd.testing.assert_frame_equal(pd.read_parquet(p)[cols], want[p.name][cols])
+
+
+def test_a_chunk_of_another_config_is_not_taken_for_this_one(tmp_path):
+    cfg = TrainConfig(EnvConfig("cartpole"), AgentConfig("random"), 0, 2, 3, progress=False)
+    out = tmp_path / "c"
+    assert (
+        run_campaign(Campaign.of("t", [cfg]), out, backend_name="sequential", progress=False) == []
+    )
+    other = Campaign.of(
+        "t",
+        [
+            TrainConfig(
+                EnvConfig("cartpole"), AgentConfig("random", gamma=0.9), 0, 2, 3, progress=False
+            )
+        ],
+    ).chunks()[0]
+    assert chunk_problem(paths(out, other.name)[0], other) == "of another config"
+
+
+def test_a_postgresql_server_that_never_answers_is_an_error_not_a_hang(tmp_path):
+    with socket.socket() as server:  # accepts connections (the kernel's backlog), never answers
+        server.bind(("127.0.0.1", 0))
+        server.listen(8)
+        port = server.getsockname()[1]
+        started = time.monotonic()
+        with pytest.raises(tune.TuneError, match="cannot open storage postgresql"):
+            tune.open_storage(f"postgresql://u:pw@127.0.0.1:{port}/db", tmp_path, timeout=2)
+        assert time.monotonic() - started < 60
+
+
+def test_results_respect_the_umask(tmp_path):
+    old = os.umask(0o022)
+    try:
+        write_json({}, tmp_path / "a.json")
+        os.umask(0o077)
+        assert umask() == 0o077
+        write_json({}, tmp_path / "b.json")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o644
+    assert (tmp_path / "b.json").stat().st_mode & 0o777 == 0o600
+
+
+def test_a_manifest_records_the_tuned_file_it_used(tmp_path):
+    tuned = tmp_path / "t.yaml"
+    tuned.write_text("alpha_critic: 0.02\n")
+    _, plain = cli.compose_train(["agent=cacla", "env=cartpole", f"tuned={tuned}"])
+    cfg, plain, record = cli.check_train(
+        {**plain, "tuned": str(tuned)}, ["agent=cacla", "agent.alpha_actor=0.03"]
+    )
+    assert cfg.agent.alpha_critic == 0.02
+    import hashlib
+
+    assert record == {"path": str(tuned), "sha256": hashlib.sha256(tuned.read_bytes()).hexdigest()}
+    out = tmp_path / "run"
+    cli.run_population(TrainConfig(cfg.env, cfg.agent, 0, 1, 1, progress=False), out, plain, record)
+    assert json.loads((out / "manifest.json").read_text())["tuned"] == record
+
+
+def test_a_command_line_agent_setting_wins_over_the_tuned_file(tmp_path):
+    tuned = tmp_path / "t.yaml"
+    tuned.write_text("alpha_critic: 0.02\nalpha_actor: 0.5\n")
+    cfg, _ = cli.compose_train(["agent=cacla", f"tuned={tuned}", "agent.alpha_actor=0.03"])
+    assert (cfg.agent.alpha_critic, cfg.agent.alpha_actor) == (0.02, 0.03)
+    # no tuned file named: the defaults, whatever files exist
+    assert (
+        cli.compose_train(["agent=cacla"])[0].agent.alpha_critic
+        == AgentConfig("cacla").alpha_critic
+    )
