@@ -1,0 +1,123 @@
+"""Checkpoints: a run resumed from one equals an uninterrupted run exactly, state an agent gains
+later is covered without naming it, and nothing in a checkpoint is ever executed."""
+
+import pickle
+import zipfile
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from nfac import checkpoint
+from nfac.checkpoint import CheckpointError
+from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.loop import COLUMNS, PopulationRun
+
+SMALL_NFAC = dict(actor_epochs=60, critic_epochs=60, fitted_iterations=3)
+
+
+def config(agent: str, world: str = "cartpole", **kw) -> TrainConfig:
+    extra = SMALL_NFAC if agent == "nfac" else {}
+    exploration = "gaussian" if world == "cartpole" else "epsilon_greedy"
+    return TrainConfig(
+        env=EnvConfig(world, exploration=exploration),
+        agent=AgentConfig(agent, **{**extra, **kw}),
+        seed=3,
+        population=3,
+        episodes=6,
+        progress=False,
+    ).validate()
+
+
+@pytest.mark.parametrize(
+    "cfg",
+    [
+        config("nfac"),
+        config("nfac", "acrobot", error_function="tanh", critic_from_scratch=False),
+        config("cacla", variance=True),
+        config("random"),
+    ],
+    ids=["nfac", "nfac-tanh-acrobot", "cacla-var", "random"],
+)
+def test_a_run_resumed_from_a_checkpoint_equals_an_uninterrupted_one(cfg, tmp_path):
+    want = PopulationRun(cfg).run()
+    run = PopulationRun(cfg)
+    run.run(until=2)
+    checkpoint.save(run, tmp_path / "a.npz")
+    run = checkpoint.load(cfg, cfg.seeds, tmp_path / "a.npz")
+    run.run(until=4)
+    checkpoint.save(run, tmp_path / "b.npz")  # a second cut, from a resumed run
+    got = checkpoint.load(cfg, cfg.seeds, tmp_path / "b.npz").run()
+    cols = [c for c in COLUMNS if c != "wall_time"]
+    pd.testing.assert_frame_equal(got[cols], want[cols])
+
+
+def test_state_an_agent_gains_later_is_saved_without_naming_it(tmp_path):
+    """The walker names no attribute: new arrays, generators and nested objects are covered."""
+    cfg = config("cacla")
+    run = PopulationRun(cfg)
+    run.run(until=1)
+    run.agent.best_critic = run.agent.theta_critic.clone() * 2  # e.g. a best-critic copy
+    run.agent.zstats = {"mean": np.arange(4.0), "count": np.int64(7), "names": ["a", "b"]}
+    run.agent.spare_rng = np.random.default_rng(5)
+    run.agent.spare_rng.random(3)
+    checkpoint.save(run, tmp_path / "c.npz")
+    # the fresh run lacks them: they are built from the checkpoint
+    back = checkpoint.load(cfg, cfg.seeds, tmp_path / "c.npz")
+    assert np.array_equal(back.agent.best_critic.numpy(), run.agent.best_critic.numpy())
+    assert np.array_equal(back.agent.zstats["mean"], np.arange(4.0))
+    assert back.agent.zstats["count"] == 7 and back.agent.zstats["count"].dtype == np.int64
+    assert back.agent.zstats["names"] == ["a", "b"]
+    assert back.agent.spare_rng.random() == run.agent.spare_rng.random()
+
+
+def test_a_checkpoint_of_another_run_is_refused(tmp_path):
+    cfg = config("random")
+    run = PopulationRun(cfg)
+    run.run(until=1)
+    checkpoint.save(run, tmp_path / "r.npz")
+    with pytest.raises(CheckpointError, match="another run"):
+        checkpoint.load(config("random", gamma=0.9), cfg.seeds, tmp_path / "r.npz")
+    with pytest.raises(CheckpointError, match="another run"):
+        checkpoint.load(cfg, [0, 1, 2], tmp_path / "r.npz")
+
+
+class _Payload:
+    """Unpickling this runs code: it would create the file ``marker``."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (open, (str(self.marker), "w"))
+
+
+def test_a_checkpoint_holding_a_pickle_is_refused_and_nothing_runs(tmp_path):
+    marker = tmp_path / "executed"
+    cfg = config("random")
+    run = PopulationRun(cfg)
+    checkpoint.save(run, tmp_path / "good.npz")
+    # the same checkpoint with a pickled object array added beside the state
+    evil = tmp_path / "evil.npz"
+    with zipfile.ZipFile(tmp_path / "good.npz") as good, zipfile.ZipFile(evil, "w") as out:
+        for item in good.infolist():
+            out.writestr(item, good.read(item))
+        payload = np.array([_Payload(marker)], dtype=object)
+        with out.open("payload.npy", "w") as f:
+            np.lib.format.write_array(f, payload, allow_pickle=True)
+    with pytest.raises(CheckpointError, match="not a readable checkpoint"):
+        checkpoint.load(cfg, cfg.seeds, evil)
+    # a plain pickle of the run (the old checkpoint format) is refused as well
+    (tmp_path / "old.npz").write_bytes(pickle.dumps(_Payload(marker)))
+    with pytest.raises(CheckpointError, match="not a readable checkpoint"):
+        checkpoint.load(cfg, cfg.seeds, tmp_path / "old.npz")
+    assert not marker.exists()
+
+
+def test_a_truncated_checkpoint_is_refused(tmp_path):
+    cfg = config("random")
+    checkpoint.save(PopulationRun(cfg), tmp_path / "t.npz")
+    data = (tmp_path / "t.npz").read_bytes()
+    (tmp_path / "t.npz").write_bytes(data[: len(data) // 2])
+    with pytest.raises(CheckpointError):
+        checkpoint.load(cfg, cfg.seeds, tmp_path / "t.npz")
