@@ -97,6 +97,7 @@ def test_nfac_full_update_ends_and_reports():
     assert 1 <= up.fitted_iterations[0] <= 3
     assert 0 < up.epochs[0] <= 50 + 3 * 50
     assert agent.buffer.length[0] == 0
+    assert up.critic_error[0] == agent.critic_fit.mse[0] and np.isfinite(up.critic_error[0])
 
 
 def test_cacla_updates_actor_only_when_delta_is_positive():

@@ -39,7 +39,8 @@ def test_train_writes_results_config_and_provenance(tmp_path):
     assert len(manifest["config_hash"]) == 64
     assert set(manifest["mjcf_hashes"]) == {"acrobot", "cartpole"}
     assert manifest["versions"]["mujoco"] and manifest["versions"]["torch"]
-    assert "model" in manifest["cpu"] or manifest["cpu"]["processor"] is not None
+    assert manifest["cpu"].get("model") or manifest["cpu"]["processor"]  # a non-empty name
+    assert manifest["tuned"] is None  # no tuned file was asked for
     assert (out / ".hydra" / "config.yaml").exists()
     assert not list(out.glob(".*.tmp"))  # no temporary left behind
 

@@ -286,8 +286,10 @@ def test_a_rerun_resumes_the_study_and_a_changed_one_is_refused(tmp_path):
     after = optuna.load_study(study_name="t", storage=storage)
     assert len(after.trials) == 5
     assert [(t.number, t.params, t.state, t.value) for t in after.trials[:3]] == first
-    if after.best_trial.number < 3:  # the same winner: its fresh-seed run is not redone
-        assert after.user_attrs["reevaluated"] == reevaluated
+    # a trial re-evaluated in the first session (the baseline always is) is not run again
+    again = after.user_attrs["reevaluated"]
+    assert "0" in reevaluated
+    assert all(again[k] == v for k, v in reevaluated.items() if k in again) and "0" in again
 
     with pytest.raises(TuneError, match=r"was made with episodes=6 \(this run: 8\)"):
         tune(config(tmp_path, "trials=6", "episodes=8"))
