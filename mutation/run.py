@@ -1,0 +1,136 @@
+"""A sampled mutation-testing run (cosmic-ray) over the engine, the worlds' rules and the key
+numbers: ``make mutation`` (``SAMPLE=24 SEED=0 TESTS=HEAD``).
+
+cosmic-ray mutates source files in place, so the run works in a temporary copy of the committed
+tree (``git archive``), never in the work tree. Every mutant of the modules below is listed, a
+seeded random sample of them is run (the others are marked skipped: a full run is hours on a
+shared 2-core machine), and each sampled mutant runs the fast tests of those modules, stopping
+at the first failure. ``TESTS=<rev>`` takes the tests from another commit (the kill rate of an
+older suite against the same mutants). Prints the kill rate and the surviving mutants' diffs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import random
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+from cosmic_ray.work_db import WorkDB, use_db
+from cosmic_ray.work_item import TestOutcome, WorkerOutcome, WorkResult
+
+ROOT = Path(__file__).resolve().parent.parent
+MODULES = [
+    "nfac/loop.py",  # the engine: rounds, flags, episodes
+    "nfac/agents/nfac.py",
+    "nfac/agents/cacla.py",
+    "nfac/fit.py",
+    "nfac/rprop.py",
+    "nfac/explore.py",
+    "envs/tasks.py",  # the worlds' rules
+    "analysis/keynumbers.py",  # the key numbers
+]
+TESTS = [
+    "tests/test_rules.py",
+    "tests/test_worlds.py",
+    "tests/test_agents.py",
+    "tests/test_nets_rprop.py",
+    "tests/test_population.py",
+    "tests/test_analysis_keynumbers.py",
+    "tests/test_pins.py",
+]
+# the slowest population cases (10-15 s each under load) are left out of every mutant's run
+DESELECT = "not pickled and not kw0 and not frozen"
+TIMEOUT = 300.0  # seconds per mutant: a mutant that hangs counts as killed
+
+
+def tree(rev: str, paths: list[str], into: Path) -> None:
+    """Extract ``paths`` of commit ``rev`` into ``into``."""
+    data = subprocess.run(
+        ["git", "archive", "--format=tar", rev, *paths], cwd=ROOT, check=True, capture_output=True
+    ).stdout
+    with tarfile.open(fileobj=io.BytesIO(data)) as tar:
+        tar.extractall(into, filter="data")
+
+
+def config(work: Path) -> Path:
+    tests = [t for t in TESTS if (work / t).is_file()]
+    command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
+    command += ["-k", f"'{DESELECT}'", *tests]
+    path = work / "cosmic-ray.toml"
+    path.write_text(
+        "[cosmic-ray]\n"
+        f"module-path = {json.dumps(MODULES)}\n"
+        f"timeout = {TIMEOUT}\n"
+        "excluded-modules = []\n"
+        f'test-command = "{" ".join(command)}"\n\n'
+        '[cosmic-ray.distributor]\nname = "local"\n'
+    )
+    return path
+
+
+def sample(session: Path, n: int, seed: int) -> int:
+    """Keep a seeded random sample of ``n`` mutants; mark the others skipped. Returns the total."""
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        items = sorted(db.pending_work_items, key=lambda w: w.job_id)
+        keep = {w.job_id for w in random.Random(seed).sample(items, min(n, len(items)))}
+        skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED)
+        db.set_multiple_results([(w.job_id, skipped) for w in items if w.job_id not in keep])
+        return len(items)
+
+
+def summary(session: Path, total: int) -> dict:
+    with use_db(str(session), WorkDB.Mode.open) as db:
+        ran = [
+            (item, result)
+            for item, result in db.completed_work_items
+            if result.worker_outcome != WorkerOutcome.SKIPPED
+        ]
+    killed = [i for i, r in ran if r.test_outcome == TestOutcome.KILLED]
+    survived = [(i, r) for i, r in ran if r.test_outcome == TestOutcome.SURVIVED]
+    counted = len(killed) + len(survived)
+    return {
+        "mutants": total,
+        "sampled": len(ran),
+        "killed": len(killed),
+        "survived": len(survived),
+        "incompetent": len(ran) - counted,
+        "kill_rate": round(len(killed) / counted, 3) if counted else None,
+        "survivors": [r.diff for _, r in survived],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sample", type=int, default=24, help="mutants to run")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the sample")
+    parser.add_argument("--tests", default="HEAD", help="the commit whose tests/ to use")
+    parser.add_argument("--out", type=Path, default=ROOT / "runs" / "mutation")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="nfac-mutation-") as tmp:
+        work = Path(tmp)
+        tree("HEAD", ["."], work)
+        if args.tests != "HEAD":
+            subprocess.run(["rm", "-rf", str(work / "tests")], check=True)
+            tree(args.tests, ["tests"], work)
+        cfg, session = config(work), work / "session.sqlite"
+        cr = [str(Path(sys.executable).parent / "cosmic-ray")]
+        subprocess.run([*cr, "init", str(cfg), str(session)], cwd=work, check=True)
+        total = sample(session, args.sample, args.seed)
+        subprocess.run([*cr, "exec", str(cfg), str(session)], cwd=work, check=True)
+        result = {"tests": args.tests, "seed": args.seed, **summary(session, total)}
+    args.out.mkdir(parents=True, exist_ok=True)
+    name = f"tests-{args.tests.replace('/', '_')}-seed{args.seed}-n{args.sample}.json"
+    (args.out / name).write_text(json.dumps(result, indent=2) + "\n")
+    for diff in result.pop("survivors"):
+        print(diff)
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
