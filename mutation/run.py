@@ -80,7 +80,7 @@ def sample(session: Path, n: int, seed: int) -> int:
         items = sorted(db.pending_work_items, key=lambda w: w.job_id)
         keep = {w.job_id for w in random.Random(seed).sample(items, min(n, len(items)))}
         skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED)
-        db.set_multiple_results([(w.job_id, skipped) for w in items if w.job_id not in keep])
+        db.set_multiple_results([w.job_id for w in items if w.job_id not in keep], skipped)
         return len(items)
 
 
