@@ -34,6 +34,16 @@ bench: $(STAMP)  ## the benchmarks (print ratios; not timed tests)
 	$(BIN)/python benchmarks/bench_train.py
 	$(BIN)/python benchmarks/bench_campaign.py
 
+SAMPLE ?= 24
+SEED   ?= 0
+TESTS  ?= HEAD
+$(VENV)/.mutation: $(STAMP)
+	$(BIN)/pip install -q -c constraints.txt -e '.[test,mutation]'
+	touch $@
+
+mutation: $(VENV)/.mutation  ## sampled mutation testing (cosmic-ray): SAMPLE=24 SEED=0 TESTS=<rev>
+	$(BIN)/python mutation/run.py --sample $(SAMPLE) --seed $(SEED) --tests $(TESTS)
+
 format: $(STAMP)  ## format and autofix with ruff
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
@@ -41,4 +51,4 @@ format: $(STAMP)  ## format and autofix with ruff
 lock:  ## regenerate constraints.txt from the current .venv
 	$(BIN)/pip freeze --exclude-editable | grep -v '^-e' > constraints.txt
 
-.PHONY: help setup run test test-slow bench format lock
+.PHONY: help setup run test test-slow bench mutation format lock

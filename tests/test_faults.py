@@ -446,3 +446,47 @@ def test_a_command_line_agent_setting_wins_over_the_tuned_file(tmp_path):
         cli.compose_train(["agent=cacla"])[0].agent.alpha_critic
         == AgentConfig("cacla").alpha_critic
     )
+
+
+def tiny_study(tmp_path: Path, *overrides: str) -> tune.TuneConfig:
+    from hydra import compose, initialize_config_module
+    from omegaconf import OmegaConf
+
+    args = [
+        "agent=cacla",
+        "env=cartpole",
+        f"out={tmp_path / 'tune'}",
+        "population=1",
+        "episodes=2",
+        "report_every=0",
+        "trials=1",
+        "reevaluate.top=0",
+        "progress=false",
+        *overrides,
+    ]
+    with initialize_config_module("conf", version_base="1.3"):
+        plain = OmegaConf.to_container(compose("tune", overrides=args), resolve=True)
+    return tune.tune_config(plain)
+
+
+def package_conf() -> dict[str, bytes]:
+    from importlib import resources
+
+    return snapshot(Path(str(resources.files("conf"))))
+
+
+def test_a_study_exports_into_its_own_directory_and_never_into_the_package(tmp_path):
+    conf = package_conf()
+    summary = tune.tune(tiny_study(tmp_path))
+    exported = tmp_path / "tune" / "cacla-cartpole.yaml"
+    assert summary["exported"]["path"] == str(exported) and exported.is_file()
+    assert "tuned=<this file>" in exported.read_text()
+    assert package_conf() == conf
+
+
+def test_export_null_writes_no_tuned_file(tmp_path):
+    conf = package_conf()
+    summary = tune.tune(tiny_study(tmp_path, "export=null"))
+    assert summary["exported"]["path"] is None
+    assert not list((tmp_path / "tune").rglob("*.yaml"))
+    assert package_conf() == conf
