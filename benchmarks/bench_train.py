@@ -22,7 +22,7 @@ from nfac.nets import MLP
 
 
 def throughput(agent: str, world: str, population: int, episodes: int) -> tuple[float, float]:
-    """Default settings as nfac-train composes them (per-world and tuned configs included)."""
+    """Default settings as nfac-train composes them (per-world defaults included)."""
     overrides = [
         f"env={world}",
         f"agent={agent}",

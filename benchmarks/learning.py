@@ -2,23 +2,23 @@
 
 Run: python benchmarks/learning.py [--seeds 16] [--episodes 300] [--out runs/learning]
 Each (agent, world) is one population run, composed from the same Hydra configs as nfac-train
-(per-world and tuned configs included), checkpointed every 25 episodes and resumed if killed.
+(per-world defaults included), checkpointed every 25 episodes and resumed if killed.
 Prints the quartiles of best-so-far over seeds at episodes 50, 100, 200 and 300.
 """
 
 from __future__ import annotations
 
 import argparse
-import pickle
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
+from nfac import checkpoint as checkpoints
 from nfac.cli import compose_train
 from nfac.loop import PopulationRun
-from nfac.results import manifest, write_json, write_parquet
+from nfac.results import atomic_write, manifest, write_json, write_parquet
 
 CHECKPOINTS = (50, 100, 200, 300)
 
@@ -30,16 +30,15 @@ def train(agent: str, world: str, seeds: int, episodes: int, out: Path) -> pd.Da
     cfg, plain = compose_train(
         [f"env={world}", f"agent={agent}", "seed=0", f"population={seeds}", f"episodes={episodes}"]
     )
-    checkpoint = results.parent / "checkpoint.pkl"
-    run = pickle.loads(checkpoint.read_bytes()) if checkpoint.exists() else PopulationRun(cfg)
+    checkpoint = results.parent / "checkpoint.npz"
+    run = (
+        checkpoints.load(cfg, cfg.seeds, checkpoint) if checkpoint.exists() else PopulationRun(cfg)
+    )
     done = int(run.episodes.sum())
     with tqdm(total=seeds * episodes, initial=done, desc=f"{agent} on {world}", unit="ep") as bar:
         for until in range(25, episodes + 25, 25):
             run.run(lambda k, _: bar.update(k), until=until)
-            checkpoint.parent.mkdir(parents=True, exist_ok=True)
-            tmp = checkpoint.with_suffix(".tmp")
-            tmp.write_bytes(pickle.dumps(run))
-            tmp.replace(checkpoint)
+            atomic_write(checkpoint, lambda tmp: checkpoints.save(run, tmp))
     df = run.frame()
     write_parquet(df, results)
     write_json(manifest(plain, run.seeds.tolist()), results.parent / "manifest.json")

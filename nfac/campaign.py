@@ -2,7 +2,7 @@
 
 A campaign definition (``sweeps/campaign/*.yaml``) names agents, worlds, episodes per world, and
 seeds. Each (agent, world) run is composed from the same Hydra config groups as ``nfac-train``
-(so tuned configs in ``conf/tuned/`` win over the defaults), then split into chunks of seeds. A
+(and a tuned file where the definition names one), then split into chunks of seeds. A
 chunk is one ``PopulationRun`` in one worker (see ``nfac.workers``); joblib runs the chunks on
 loky processes, on a Dask cluster, or on Ray.
 
@@ -112,9 +112,10 @@ def _seeds(run: dict) -> list[int]:
 def define(spec: dict[str, Any]) -> Campaign:
     """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict).
 
-    Each run's config: the agent's defaults, then per-world defaults, then tuned configs (all via
-    Hydra's config groups, as ``nfac-train`` composes them), then the definition's
-    ``overrides`` for the agent, then for ``<agent>-<world>``."""
+    Each run's config: the agent's defaults, then per-world defaults (via Hydra's config groups,
+    as ``nfac-train`` composes them), then a tuned file if the overrides name one
+    (``tuned: <path>``), then the definition's ``overrides`` for the agent, then for
+    ``<agent>-<world>``."""
     known = ("name", "seed", "seeds", "agents", "worlds", "episodes", "chunk_size", "overrides")
     unknown = sorted(set(spec) - set(known))
     if unknown:

@@ -1,5 +1,5 @@
 # Figure 2 of Zimmer et al. (2016): NFAC, CACLA and random, 150 runs each, on both worlds.
-# Meta-parameters: conf/tuned/<agent>-<world>.yaml where nfac-tune wrote one, else the defaults.
+# Meta-parameters: the defaults; a tuned file is used only if named (overrides.<run>.tuned).
 name: figure2
 seed: 0  # runs use seeds seed .. seed + seeds - 1, the same for every agent and world
 seeds: 150
