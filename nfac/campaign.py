@@ -254,6 +254,8 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
     for sub in ("chunks", "checkpoints"):  # temporaries of writes that a kill interrupted
         for tmp in (out / sub).glob(".*.tmp"):
             tmp.unlink()
+    for old in (out / "checkpoints").glob("*.pkl"):  # an earlier version's: never unpickled
+        log.warning("ignoring %s: pickled checkpoints are never loaded (delete it)", old)
     if record is not None:
         _warn_provenance(record)
     else:
@@ -585,9 +587,9 @@ def _check_command(plain: dict, args: list[str], run_dir: Path) -> None:
 
 def main() -> None:
     """``nfac-campaign campaign=quick [workers=2] [backend=dask] [fresh=true]``"""
-    preflight("nfac-campaign", "campaign", "out", _check_command)
     try:
+        preflight("nfac-campaign", "campaign", "out", _check_command)
         _main()
-    except KeyboardInterrupt:  # before the campaign started (Hydra setting up)
+    except KeyboardInterrupt:  # before the campaign started (checks, Hydra setting up)
         print("nfac-campaign: interrupted; rerun the same command to resume", file=sys.stderr)
         sys.exit(130)

@@ -190,9 +190,9 @@ def _check_new_run(plain: dict, args: list[str], run_dir: Path) -> None:
 
 def train() -> None:
     """``nfac-train env=acrobot agent=nfac seed=0 population=16 episodes=300``"""
-    preflight("nfac-train", "train", check=_check_new_run)
     try:
+        preflight("nfac-train", "train", check=_check_new_run)
         _train()
-    except KeyboardInterrupt:  # before the run started (Hydra setting up)
+    except KeyboardInterrupt:  # before the run started (checks, Hydra setting up)
         print("nfac-train: interrupted; nothing was written", file=sys.stderr)
         sys.exit(130)

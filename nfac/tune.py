@@ -702,8 +702,8 @@ def main() -> None:
     from nfac.cli import preflight
 
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
-    preflight("nfac-tune", "tune", "out", _check_command)
     try:
+        preflight("nfac-tune", "tune", "out", _check_command)
         hydra.main(version_base="1.3", config_path="pkg://conf", config_name="tune")(_main)()
     except KeyboardInterrupt:  # before the study started (Hydra setting up)
         print("nfac-tune: interrupted; rerun the same command to resume", file=sys.stderr)
