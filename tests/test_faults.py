@@ -490,3 +490,25 @@ def test_export_null_writes_no_tuned_file(tmp_path):
     assert summary["exported"]["path"] is None
     assert not list((tmp_path / "tune").rglob("*.yaml"))
     assert package_conf() == conf
+
+
+@pytest.mark.parametrize(
+    "arg,setup,words",
+    [
+        ("{tmp}/nope", None, ["nope: no such file or directory", "check the path"]),
+        ("{tmp}/bad.parquet", _file("bad.parquet", "garbage"), ["bad.parquet", "re-run"]),
+    ],
+    ids=["report-missing-path", "report-corrupt-parquet"],
+)
+def test_nfac_report_faults_hold(arg, setup, words, tmp_path, capsys):
+    """Cases that held before: nfac-report's bad inputs are one-line errors too."""
+    from analysis.cli import main as report
+
+    if setup:
+        setup(tmp_path)
+    before = snapshot(tmp_path)
+    code = report([arg.replace("{tmp}", str(tmp_path)), "-o", str(tmp_path / "report")])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("nfac-report: error: ")
+    assert all(w in lines[0] for w in words), lines[0]
+    assert snapshot(tmp_path) == before and not (tmp_path / "report").exists()
