@@ -274,6 +274,19 @@ def test_the_acrobot_goal_is_a_height_above_0_99(height, goal):
     assert bool(out.terminated[0]) is goal and out.reward[0] == (1.0 if goal else 0.0)
 
 
+@pytest.mark.parametrize("degrees,fallen", [(92.8, False), (93.3, False), (94.0, True), (95, True)])
+def test_the_pole_touches_the_ground_at_93_8_degrees(degrees, fallen):
+    """The pole's corner reaches the ground at 93.83 degrees (hinge 0.02 m up, pole 0.2 m long
+    and 0.0133 m wide): placed at rest on either side, one step (about 0.4 degrees) decides."""
+    worlds = BatchedWorlds("cartpole", 1)
+    worlds.reset()
+    s = worlds.state[0]
+    s[worlds._qpos : worlds._qpos + 2] = [0.0, np.radians(degrees)]
+    s[worlds._qvel : worlds._qvel + 2] = 0.0
+    out = worlds.step(np.array([0.0]))
+    assert bool(out.terminated[0]) is fallen and out.reward[0] == (-1.0 if fallen else 1.0)
+
+
 def test_cartpole_pushes_span_the_whole_of_2_5_to_5_newtons():
     worlds = BatchedWorlds("cartpole", 400)
     worlds.seed(list(range(400)))
