@@ -127,6 +127,25 @@ def test_an_update_ends_and_reports_its_numbers():
     assert up.epochs[0] >= agent.actor_fit.epochs[0] + agent.critic_fit.epochs[0]
 
 
+def fitted_iterations(**kw) -> int:
+    agent, _, _ = nfac_with_episode(
+        [0.1, 0.0, 1.0], [0.0, 0.0, 1.0], actor_epochs=5, critic_epochs=5, **kw
+    )
+    agent.end_episode(np.array([0]))
+    while not len((up := agent.work()).idx):
+        pass
+    return int(up.fitted_iterations[0])
+
+
+def test_fitted_iterations_run_to_their_cap_while_the_error_moves():
+    assert fitted_iterations(iteration_tolerance=0.0, fitted_iterations=4) == 4
+
+
+def test_fitted_iterations_stop_after_two_calm_iterations():
+    # iteration 1 has nothing to compare with; 2 and 3 are calm (any change < 1e9): stop at 3
+    assert fitted_iterations(iteration_tolerance=1e9, fitted_iterations=10) == 3
+
+
 def fitting(tolerance: float, max_epochs: int = 1000, error: str = "squared") -> Fitting:
     return Fitting(MLP(4, 5, 1, squash_output=False), 1, 16, tolerance, max_epochs, error)
 
@@ -285,6 +304,19 @@ def test_the_pole_touches_the_ground_at_93_8_degrees(degrees, fallen):
     s[worlds._qvel : worlds._qvel + 2] = 0.0
     out = worlds.step(np.array([0.0]))
     assert bool(out.terminated[0]) is fallen and out.reward[0] == (-1.0 if fallen else 1.0)
+
+
+def test_the_measures_steps_to_the_goal_and_steps_the_pole_stayed_up():
+    acrobot, cartpole = BatchedWorlds("acrobot", 1).task, BatchedWorlds("cartpole", 1).task
+    steps, goal = acrobot.measure(
+        np.array([37, 500]), np.array([True, False]), np.array([False, True])
+    )
+    assert steps.tolist() == [37, 500] and goal.tolist() == [True, False]
+    # the failing step does not count; 500 steps up is the goal
+    steps, goal = cartpole.measure(
+        np.array([10, 11, 500]), np.array([True, True, False]), np.array([False, False, True])
+    )
+    assert steps.tolist() == [9, 10, 500] and goal.tolist() == [False, False, True]
 
 
 def test_cartpole_pushes_span_the_whole_of_2_5_to_5_newtons():
