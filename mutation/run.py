@@ -77,11 +77,20 @@ def config(work: Path) -> Path:
 def sample(session: Path, n: int, seed: int) -> int:
     """Keep a seeded random sample of ``n`` mutants; mark the others skipped. Returns the total."""
     with use_db(str(session), WorkDB.Mode.open) as db:
-        items = sorted(db.pending_work_items, key=lambda w: w.job_id)
+        # job ids are random: sort by the mutation itself, so a seed picks the same mutants of
+        # the same source whatever the session (and TESTS= compares suites on the same mutants)
+        items = sorted(db.pending_work_items, key=_identity)
         keep = {w.job_id for w in random.Random(seed).sample(items, min(n, len(items)))}
         skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED)
         db.set_multiple_results([w.job_id for w in items if w.job_id not in keep], skipped)
         return len(items)
+
+
+def _identity(item) -> tuple:
+    return tuple(
+        (str(m.module_path), m.operator_name, m.occurrence, tuple(m.start_pos))
+        for m in item.mutations
+    )
 
 
 def summary(session: Path, total: int) -> dict:
