@@ -342,3 +342,11 @@ def test_figure2_draws_its_curves(tmp_path):
     image = matplotlib.image.imread(png)[..., :3]
     colored = (image.max(axis=2) - image.min(axis=2)) > 0.25  # not white, grey or black
     assert colored.sum() > 500  # the median line and the quartile band
+
+
+def test_cacla_reports_the_mean_squared_delta_of_its_episode():
+    agent, _, _ = cacla_step(False, 3.0)  # one decision, delta = 3 - V(s) = 3 (V = 0)
+    agent.end_episode(np.array([0]))
+    up = agent.work()
+    assert up.idx.tolist() == [0] and up.critic_error[0] == pytest.approx(9.0)
+    assert agent.sq_delta[0] == 0.0 and agent.decisions[0] == 0  # reset for the next episode
