@@ -512,3 +512,27 @@ def test_nfac_report_faults_hold(arg, setup, words, tmp_path, capsys):
     assert code == 2 and len(lines) == 1 and lines[0].startswith("nfac-report: error: ")
     assert all(w in lines[0] for w in words), lines[0]
     assert snapshot(tmp_path) == before and not (tmp_path / "report").exists()
+
+
+def test_a_campaign_uses_a_tuned_file_only_where_named_and_records_it(tmp_path):
+    import hashlib
+
+    tuned = tmp_path / "t.yaml"
+    tuned.write_text("alpha_critic: 0.02\nalpha_actor: 0.5\n")
+    spec = {
+        "name": "t",
+        "seeds": 2,
+        "agents": ["cacla"],
+        "worlds": ["acrobot", "cartpole"],
+        "episodes": {"acrobot": 2, "cartpole": 2},
+        "overrides": {"cacla-cartpole": {"tuned": str(tuned), "agent": {"alpha_actor": 0.03}}},
+    }
+    campaign = define(spec)
+    agent = campaign.runs["cacla-cartpole"]["agent"]
+    assert (agent["alpha_critic"], agent["alpha_actor"]) == (0.02, 0.03)  # the override wins
+    assert (
+        campaign.runs["cacla-acrobot"]["agent"]["alpha_critic"] == AgentConfig("cacla").alpha_critic
+    )
+    sha = hashlib.sha256(tuned.read_bytes()).hexdigest()
+    assert campaign.tuned == {"cacla-cartpole": {"path": str(tuned), "sha256": sha}}
+    assert campaign.config()["tuned"] == campaign.tuned  # in the manifest and its hash
