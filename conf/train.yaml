@@ -5,7 +5,6 @@ defaults:
   - optional per_world@agent: ${agent}-${env}  # per-world defaults where the worlds differ
   - preset: default  # or original: the authors' code as it ran (conf/preset/, docs/fidelity.md)
   - optional preset_agent@agent: ${preset}/${agent}-${env}  # the preset's agent settings
-  - optional tuned@agent: ${agent}-${env}  # written by nfac-tune; wins over the defaults
   - _self_
 
 seed: 0  # the population trains seeds seed .. seed + population - 1
@@ -13,6 +12,7 @@ population: 16
 episodes: 300
 threads: 1
 progress: true
+tuned: null  # a YAML file written by nfac-tune: its agent settings replace the defaults
 
 hydra:
   job:
@@ -48,7 +48,7 @@ hydra:
       Tab completion: eval "$$(nfac-train -sc install=bash)"
       $FLAGS_HELP
   run:
-    dir: outputs/train/${env.name}-${agent.name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: outputs/train/${env.name}-${agent.name}/${now:%Y-%m-%d_%H-%M-%S_%f}  # to the microsecond: runs never share one
   sweep:
     dir: multirun/train/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}-${env.name}-${agent.name}

@@ -2,7 +2,7 @@
 
 A campaign definition (``sweeps/campaign/*.yaml``) names agents, worlds, episodes per world, and
 seeds. Each (agent, world) run is composed from the same Hydra config groups as ``nfac-train``
-(so tuned configs in ``conf/tuned/`` win over the defaults), then split into chunks of seeds. A
+(and a tuned file where the definition names one), then split into chunks of seeds. A
 chunk is one ``PopulationRun`` in one worker (see ``nfac.workers``); joblib runs the chunks on
 loky processes, on a Dask cluster, or on Ray.
 
@@ -26,7 +26,7 @@ import sys
 import threading
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -39,12 +39,13 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm.contrib.logging import logging_redirect_tqdm
 
 from nfac import campaign_changes as changes
-from nfac import completion
+from nfac import checks, completion
 from nfac.cli import fail, preflight
 from nfac.config import AGENTS, PRESETS, WORLDS, ConfigError, TrainConfig, from_dict
 from nfac.progress import Progress
 from nfac.results import config_hash, manifest, provenance, write_json
-from nfac.workers import Chunk, ChunkResult, paths, run_chunk, seed_text
+from nfac.tuned import apply_tuned
+from nfac.workers import Chunk, ChunkResult, chunk_problem, paths, run_chunk, seed_text
 
 log = logging.getLogger("nfac.campaign")
 
@@ -62,7 +63,7 @@ COST = {
 }
 
 
-class CampaignError(ValueError):
+class CampaignError(ConfigError):
     """An unusable campaign definition or directory; the message is one line."""
 
 
@@ -81,6 +82,7 @@ class Campaign:
     # seed counts the campaign had before it grew: each growth's new seeds get chunks of their
     # own, so the chunks (and files) of the earlier seeds stay as they were
     segments: tuple[int, ...] = ()
+    tuned: dict[str, dict] = field(default_factory=dict)  # run -> the tuned file it used
 
     @classmethod
     def of(cls, name: str, configs: list[TrainConfig], chunk_size: int = 25) -> Campaign:
@@ -92,7 +94,8 @@ class Campaign:
         return cls(name, runs, chunk_size)
 
     def config(self) -> dict[str, Any]:
-        return {"name": self.name, "chunk_size": self.chunk_size, "runs": self.runs}
+        config = {"name": self.name, "chunk_size": self.chunk_size, "runs": self.runs}
+        return {**config, "tuned": self.tuned} if self.tuned else config
 
     def seeds(self) -> list[int]:
         return sorted({s for run in self.runs.values() for s in _seeds(run)})
@@ -121,8 +124,9 @@ def define(spec: dict[str, Any]) -> Campaign:
     """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict).
 
     Each run's config: the agent's defaults, then per-world defaults, then the ``preset``'s
-    settings, then tuned configs (all via Hydra's config groups, as ``nfac-train`` composes
-    them), then the definition's ``overrides`` for the agent, then for ``<agent>-<world>``."""
+    settings (via Hydra's config groups, as ``nfac-train`` composes them), then a tuned file if
+    the overrides name one (``tuned: <path>``), then the definition's ``overrides`` for the
+    agent, then for ``<agent>-<world>``."""
     known = (
         *("name", "preset", "seed", "seeds", "agents", "worlds", "episodes", "chunk_size"),
         "overrides",
@@ -152,22 +156,28 @@ def define(spec: dict[str, Any]) -> Campaign:
     for key in overrides:
         _require(key in keys, "campaign.overrides key", key, "an agent or <agent>-<world>")
 
-    configs = []
+    configs, tuned = [], {}
     for agent in agents:
         for world in worlds:
-            plain = compose_run(
-                agent,
-                world,
-                overrides.get(agent),
-                overrides.get(f"{agent}-{world}"),
-                preset=preset,
-            )
+            extra = (overrides.get(agent), overrides.get(f"{agent}-{world}"))
+            plain = compose_run(agent, world, *extra, preset=preset)
             plain.update(seed=seed, population=seeds, episodes=episodes[world])
             try:
+                plain, record = _tuned(plain, extra)
                 configs.append(from_dict(plain))
             except ConfigError as e:
                 raise CampaignError(f"run {agent}-{world}: {e}") from None
-    return Campaign.of(name, configs, chunk_size)
+            if record:
+                tuned[f"{agent}-{world}"] = record
+    campaign = Campaign.of(name, configs, chunk_size)
+    return dataclasses.replace(campaign, tuned=tuned)
+
+
+def _tuned(plain: dict, extra: tuple[dict | None, ...]) -> tuple[dict, dict | None]:
+    """A run's tuned file (``overrides: {<agent>-<world>: {tuned: <path>}}``) merged in; the
+    agent settings the campaign's overrides give still win."""
+    keep = {k for e in extra if e for k in (e.get("agent") or {})}
+    return apply_tuned(plain, keep, setting="tuned")
 
 
 def compose_run(
@@ -216,11 +226,46 @@ def claimed(out: Path) -> Iterator[None]:
         yield
 
 
+def check_directory(out: Path, campaign: Campaign, fresh: bool) -> dict[str, Any] | None:
+    """Whether ``campaign`` can start or resume in ``out``, without changing anything there:
+    refuses a directory of another config or a damaged manifest (unless ``fresh``). Returns the
+    manifest to resume from, or ``None`` for a new campaign."""
+    checks.writable_dir(out, "out")
+    path = out / "manifest.json"
+    if fresh or not out.is_dir():
+        return None
+    config = campaign.config()
+    if path.exists():
+        try:
+            record = json.loads(path.read_text())
+            if not isinstance(record, dict):
+                raise ValueError("not a JSON object")
+        except (OSError, ValueError) as e:
+            raise CampaignError(
+                f"{path} is damaged ({type(e).__name__}); pass fresh=true to delete the "
+                "campaign's results and start again, or choose another out="
+            ) from None
+        old = record.get("config", {})
+        old = old if isinstance(old, dict) else {}
+        if record.get("config_hash") != config_hash(config) and changes.growth(old, config) is None:
+            raise CampaignError(  # more seeds is growth (prepare records it); all else is refused
+                f"{out} holds a campaign with a different config ({changes.explain(old, config)}); "
+                "pass fresh=true to delete its results and start again, or choose another out="
+            )
+        return record
+    if list((out / "chunks").glob("*.parquet")):
+        raise CampaignError(
+            f"{out}/chunks holds results but there is no manifest.json; "
+            "pass fresh=true to start again, or choose another out="
+        )
+    return None
+
+
 def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any]) -> Campaign:
     """Start, resume (same config only), grow (more seeds, nothing else changed) or restart
     (``fresh``) the campaign in ``out``; returns the campaign with its recorded growth."""
     path = out / "manifest.json"
-    config = campaign.config()
+    record = check_directory(out, campaign, fresh)
     if fresh:
         for sub in ("chunks", "checkpoints", "errors"):
             shutil.rmtree(out / sub, ignore_errors=True)
@@ -228,19 +273,15 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
     for sub in ("chunks", "checkpoints"):  # temporaries of writes that a kill interrupted
         for tmp in (out / sub).glob(".*.tmp"):
             tmp.unlink()
-    if path.is_file():
-        record = json.loads(path.read_text())
-        if record.get("config_hash") != config_hash(config):
+    for old in (out / "checkpoints").glob("*.pkl"):  # an earlier version's: never unpickled
+        log.warning("ignoring %s: pickled checkpoints are never loaded (delete it)", old)
+    if record is not None:
+        if record.get("config_hash") != config_hash(campaign.config()):
             _grow(out, record, campaign, session)
         _warn_provenance(record)
         campaign = dataclasses.replace(campaign, segments=tuple(record.get("seed_segments", [])))
-    elif list((out / "chunks").glob("*.parquet")):
-        raise CampaignError(
-            f"{out}/chunks holds results but there is no manifest.json; "
-            "pass fresh=true to start again, or choose another out="
-        )
     else:
-        record = manifest(config, campaign.seeds())
+        record = manifest(campaign.config(), campaign.seeds())
     # The manifest keeps the first session's provenance; every session is listed under it.
     record["sessions"] = [*record.get("sessions", []), session]
     write_json(record, path)
@@ -362,7 +403,7 @@ def run_campaign(
         }
         campaign = prepare(out, campaign, fresh, session)
         chunks = campaign.chunks()
-        todo = [c for c in chunks if not paths(out, c.name)[0].is_file()]
+        todo = _todo(out, chunks)
         for c in chunks:  # a kill between a chunk's Parquet and its cleanup leaves these
             if c not in todo:
                 for leftover in paths(out, c.name)[1:]:
@@ -390,6 +431,22 @@ def run_campaign(
     else:
         log.info("campaign %s complete in %.1f min: nfac-report %s", campaign.name, minutes, out)
     return failures
+
+
+def _todo(out: Path, chunks: list[Chunk]) -> list[Chunk]:
+    """The chunks to run: those without results, and those whose results fail the check of
+    their rows, seeds and config (a truncated or foreign file), which are deleted and redone."""
+    todo = []
+    for c in chunks:
+        path = paths(out, c.name)[0]
+        if path.is_file():
+            problem = chunk_problem(path, c)
+            if problem is None:
+                continue
+            log.warning("chunk %s: its results %s are %s; running it again", c.name, path, problem)
+            path.unlink()
+        todo.append(c)
+    return todo
 
 
 def _execute(
@@ -559,7 +616,25 @@ def campaign_dir(cfg: DictConfig) -> str:
     return cfg.out
 
 
+def _check_command(plain: dict, args: list[str], run_dir: Path) -> None:
+    """Everything ``nfac-campaign`` refuses, checked before Hydra writes into the directory."""
+    checks.worlds_load()
+    campaign = define(plain["campaign"])
+    _check_backend(plain["backend"], plain["workers"])
+    every = plain["checkpoint_every"]
+    if not _is_int(every) or every < 1:
+        raise CampaignError(f"invalid checkpoint_every={every!r}: must be >= 1")
+    check_directory(Path(plain["out"]), campaign, plain["fresh"])
+    for run in campaign.runs.values():
+        chunk = dict(run, population=min(run["population"], campaign.chunk_size))
+        checks.train_fits(from_dict(chunk), "campaign.chunk_size")
+
+
 def main() -> None:
     """``nfac-campaign campaign=quick [workers=2] [backend=dask] [fresh=true]``"""
-    preflight("nfac-campaign", "campaign")
-    completion.run(_main)
+    try:
+        preflight("nfac-campaign", "campaign", "out", _check_command)
+        completion.run(_main)
+    except KeyboardInterrupt:  # before the campaign started (checks, Hydra setting up)
+        print("nfac-campaign: interrupted; rerun the same command to resume", file=sys.stderr)
+        sys.exit(130)

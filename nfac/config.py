@@ -7,6 +7,7 @@ every invalid value raises ``ConfigError`` with a one-line message naming the fi
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -143,11 +144,31 @@ class TrainConfig:
         _check(self.population >= 1, "population", self.population, "an integer >= 1")
         _check(self.episodes >= 1, "episodes", self.episodes, "an integer >= 1")
         _check(self.threads >= 1, "threads", self.threads, "an integer >= 1")
+        _check_bounds(self)
         return self
 
     @property
     def seeds(self) -> list[int]:
         return list(range(self.seed, self.seed + self.population))
+
+
+# --- hardening: values that would hang or overflow (kept apart from the fields above) -------------
+
+SEED_LIMIT = 2**63  # seeds are int64 in the engine and the results
+
+
+def _check_bounds(cfg: TrainConfig) -> None:
+    """Every float finite (an infinite sigma never ends the truncated-Gaussian resampling; NaN
+    passes no comparison), unless its default is infinite; the seeds within int64."""
+    for prefix, part in (("env.", cfg.env), ("agent.", cfg.agent)):
+        for f in dataclasses.fields(part):
+            value, default = getattr(part, f.name), f.default
+            if isinstance(value, float) and not math.isfinite(value):
+                infinite_ok = isinstance(default, float) and math.isinf(default)
+                _check(infinite_ok and value == default, prefix + f.name, value, "a finite number")
+    last = cfg.seed + cfg.population - 1
+    allowed = f"an integer <= 2**63 - population ({SEED_LIMIT - cfg.population})"
+    _check(last < SEED_LIMIT, "seed", cfg.seed, allowed)
 
 
 def _build(cls: type, values: dict[str, Any], prefix: str):
@@ -190,20 +211,28 @@ def from_dict(values: dict[str, Any]) -> TrainConfig:
     return _build(TrainConfig, dict(values), "").validate()
 
 
-def compose(agent: str, world: str, *overrides: str) -> TrainConfig:
-    """A run's validated config, composed exactly as ``nfac-train`` composes it: the agent's
-    defaults, ``conf/per_world/``, the preset's settings, ``conf/tuned/``, then ``overrides`` in
-    Hydra's ``key=value`` syntax, e.g. ``compose("nfac", "acrobot", "preset=original",
-    "agent.gamma=0.9", "population=16")``."""
+def compose_plain(overrides: list[str]) -> dict[str, Any]:
+    """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
+    syntax), as plain data, with a ``tuned=<file>`` merged in."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
     from omegaconf import OmegaConf
 
-    args = [f"agent={agent}", f"env={world}", *overrides]
+    from nfac.tuned import agent_overrides, apply_tuned
+
     if GlobalHydra.instance().is_initialized():  # inside a Hydra app: its search path holds conf/
-        cfg = hydra_compose("train", overrides=args)
+        cfg = hydra_compose("train", overrides=list(overrides))
     else:
         with initialize_config_module("conf", version_base="1.3"):
-            cfg = hydra_compose("train", overrides=args)
-    return from_dict(OmegaConf.to_container(cfg, resolve=True))
+            cfg = hydra_compose("train", overrides=list(overrides))
+    plain, _ = apply_tuned(OmegaConf.to_container(cfg, resolve=True), agent_overrides(overrides))
+    return plain
+
+
+def compose(agent: str, world: str, *overrides: str) -> TrainConfig:
+    """A run's validated config, composed exactly as ``nfac-train`` composes it: the agent's
+    defaults, ``conf/per_world/``, the preset's settings, a ``tuned=<file>`` if given, then
+    ``overrides`` in Hydra's ``key=value`` syntax, e.g. ``compose("nfac", "acrobot",
+    "preset=original", "agent.gamma=0.9", "population=16")``."""
+    return from_dict(compose_plain([f"agent={agent}", f"env={world}", *overrides]))

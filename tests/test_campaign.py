@@ -46,6 +46,22 @@ def nfac_campaign(*args, cwd, timeout=300):
     )
 
 
+def still_running(procs: list[psutil.Process], timeout: float) -> list[psutil.Process]:
+    """The processes still running after up to ``timeout`` s. A zombie counts as stopped: this
+    machine's init does not reap orphans, so a worker that exited may stay a zombie for ever."""
+
+    def running(p: psutil.Process) -> bool:
+        try:
+            return p.status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            return False
+
+    deadline = time.monotonic() + timeout
+    while (alive := [p for p in procs if running(p)]) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return alive
+
+
 def cfg(agent, episodes, seeds=4, **kw) -> TrainConfig:
     agent_kw = SMALL_NFAC if agent == "nfac" else {}
     return TrainConfig(
@@ -198,7 +214,7 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
     )
     try:
         deadline = time.monotonic() + 120
-        while not list((out / "checkpoints").glob("*.pkl")) and proc.poll() is None:
+        while not list((out / "checkpoints").glob("*.npz")) and proc.poll() is None:
             assert time.monotonic() < deadline, "no checkpoint within 120 s"
             time.sleep(0.05)
         loky = [
@@ -207,7 +223,7 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
         os.kill(proc.pid, signal.SIGKILL)  # kill -9 of the campaign, mid-chunk
         proc.wait()
         finished = len(list((out / "chunks").glob("*.parquet")))
-        _, alive = psutil.wait_procs(loky, timeout=30)  # orphaned workers stop on their own
+        alive = still_running(loky, timeout=30)  # orphaned workers stop on their own
     finally:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proc.pid, signal.SIGKILL)
@@ -274,7 +290,7 @@ def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
 def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
     out = tmp_path / "c"
     # a real failure inside one worker: its checkpoint cannot be written over a directory
-    (out / "checkpoints" / "random-cartpole-000-001.pkl").mkdir(parents=True)
+    (out / "checkpoints" / "random-cartpole-000-001.npz").mkdir(parents=True)
     args = [
         "campaign.agents=[random]",
         "campaign.worlds=[cartpole]",
@@ -294,7 +310,7 @@ def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
     assert (out / "errors" / "random-cartpole-000-001.txt").read_text().startswith("Traceback")
     done = sorted(p.name for p in (out / "chunks").glob("*.parquet"))
     assert done == ["random-cartpole-002-003.parquet", "random-cartpole-004-005.parquet"]
-    (out / "checkpoints" / "random-cartpole-000-001.pkl").rmdir()  # fixed: a rerun retries it
+    (out / "checkpoints" / "random-cartpole-000-001.npz").rmdir()  # fixed: a rerun retries it
     again = nfac_campaign(*args, cwd=tmp_path)
     assert again.returncode == 0, again.stderr
     assert "3 chunks (2 done" in again.stdout
