@@ -1,6 +1,13 @@
 """Campaign scaling, and the projected wall time of a full campaign (Figure 2) on this machine.
 
 Run: python benchmarks/bench_campaign.py [--campaign figure2] [--budget 30] [--workers 2]
+     python benchmarks/bench_campaign.py --compare acda061 [--seeds 4] [--episodes 30 40]
+
+0. ``--compare REF``: the quick campaign (``make run``'s, cut to ``--seeds`` seeds and
+   ``--episodes`` Acrobot and Cartpole episodes, or whole with ``--seeds 0``) run by
+   ``nfac-campaign`` from a checkout of REF (a git worktree in a temporary directory) and from
+   this one, alternated ``--rounds`` times in one run, same workers: wall and CPU time (the
+   campaign process and its workers) and their ratios. Both use this environment's packages.
 
 1. Scaling: one small campaign (NFAC on Acrobot with the quick campaign's fit caps, 4 chunks of 4
    seeds, 12 episodes) run with 1 and with 2 loky workers, alternated; the best wall times (worker
@@ -21,8 +28,12 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
+import subprocess
+import sys
 import tempfile
 import time
+from pathlib import Path
 
 from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
@@ -111,6 +122,71 @@ def project(name: str, budget: float, workers: int) -> None:
     )
 
 
+def campaign_once(checkout: Path, out: str, seeds: int, episodes: list[int], workers: int):
+    """Wall and CPU seconds of ``nfac-campaign campaign=quick`` run from ``checkout``."""
+    args = [f"out={out}", f"workers={workers}", "progress=false", "campaign=quick"]
+    if seeds:
+        args += [
+            f"campaign.seeds={seeds}",
+            f"campaign.episodes.acrobot={episodes[0]}",
+            f"campaign.episodes.cartpole={episodes[1]}",
+        ]
+    code = (
+        "import sys, nfac.loop, conf; assert nfac.loop.__file__.startswith(sys.argv[1]); "
+        "assert conf.__file__.startswith(sys.argv[1]); "
+        "sys.argv = ['nfac-campaign'] + sys.argv[2:]; from nfac.campaign import main; main()"
+    )
+    env = dict(os.environ, PYTHONPATH=str(checkout))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(checkout), *args],
+        cwd=checkout,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    if done.returncode:
+        raise SystemExit(f"the campaign from {checkout} failed:\n{done.stderr[-3000:]}")
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu
+
+
+def compare(ref: str, seeds: int, episodes: list[int], workers: int, rounds: int) -> None:
+    here = Path(__file__).resolve().parents[1]
+    what = "whole" if not seeds else f"{seeds} seeds, {episodes[0]}/{episodes[1]} episodes"
+    print(f"0. The quick campaign ({what}), {workers} workers: {ref} against this checkout")
+    with tempfile.TemporaryDirectory() as tmp:
+        old = Path(tmp) / "ref"
+        subprocess.run(
+            ["git", "-C", str(here), "worktree", "add", "--detach", str(old), ref],
+            check=True,
+            capture_output=True,
+        )
+        try:
+            times: dict[str, list[tuple[float, float]]] = {ref: [], "this": []}
+            for _ in range(rounds):
+                for name, checkout in ((ref, old), ("this", here)):
+                    with tempfile.TemporaryDirectory() as out:
+                        times[name].append(campaign_once(checkout, out, seeds, episodes, workers))
+                        w, c = times[name][-1]
+                        print(f"   {name:>8}: {w:7.1f} s wall, {c:7.1f} CPU-s", flush=True)
+        finally:
+            subprocess.run(
+                ["git", "-C", str(here), "worktree", "remove", "--force", str(old)], check=True
+            )
+    best = {k: (min(w for w, _ in v), min(c for _, c in v)) for k, v in times.items()}
+    print(
+        f"   best: {ref} {best[ref][0]:.1f} s wall / {best[ref][1]:.1f} CPU-s, this "
+        f"{best['this'][0]:.1f} s / {best['this'][1]:.1f} CPU-s: "
+        f"{best[ref][0] / best['this'][0]:.2f}x faster (wall), "
+        f"{best[ref][1] / best['this'][1]:.2f}x (CPU)"
+    )
+
+
 def hours(seconds: float) -> str:
     return f"{seconds / 3600:7.1f} h" if seconds >= 3600 else f"{seconds / 60:7.1f} min"
 
@@ -121,9 +197,17 @@ def main() -> None:
     p.add_argument("--budget", type=float, default=30.0, help="seconds per (agent, world)")
     p.add_argument("--workers", type=int, default=os.cpu_count())
     p.add_argument("--skip-scaling", action="store_true")
+    p.add_argument("--compare", metavar="REF", help="a git ref: the quick campaign, REF vs this")
+    p.add_argument("--seeds", type=int, default=4, help="--compare: seeds (0: the whole quick)")
+    p.add_argument("--episodes", type=int, nargs=2, default=[30, 40], help="acrobot cartpole")
+    p.add_argument("--rounds", type=int, default=1)
     args = p.parse_args()
     limit_threads()
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
+    if args.compare:
+        compare(args.compare, args.seeds, args.episodes, args.workers or 2, args.rounds)
+        print(f"load average {os.getloadavg()[0]:.2f} at the end")
+        return
     if not args.skip_scaling:
         scaling()
     project(args.campaign, args.budget, args.workers)

@@ -1,52 +1,73 @@
 """Training throughput of the population engine, updates included, at P = 1, 16 and 150.
 
 Run: python benchmarks/bench_train.py [--episodes 2] [--worlds cartpole acrobot]
-For each agent and world, trains P seeds for a few episodes with the default meta-parameters and
-prints agent-steps/s and agent-episodes/s with the ratio to P = 1 (same process, same machine,
-one torch thread). Then measures the Rprop fits' achieved GFLOP/s (matmul flops of forward and
-backward) beside a large matmul's on the same core: how close the fits are to the machine's limit.
+     [--preset original] [--agents nfac cacla] [--backends numba torch] [--alone 4]
+For each agent, world and fit path, trains P seeds for a few episodes (as ``nfac-train``
+composes them, with ``--preset``) and prints agent-steps and agent-episodes per CPU-second of
+this process (a shared machine's wall clock counts the others' turns) with the ratio to P = 1;
+P = 1 is the total over ``--alone`` seeds trained one at a time (the first seeds of the
+population), so both sides train the same seeds. Then the Rprop fits' achieved GFLOP/s (matmul
+flops of forward and backward, per CPU-second) on both paths, beside a large matmul's on the same
+core in the same dtype (float64): how close the fits are to the machine's limit; and the fits'
+wall-time speed-up from 2 threads (agents' fits split across the cores, numba path).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
 import torch
 
-from nfac.cli import compose_train
+from nfac import kernel
+from nfac.config import compose
 from nfac.fit import Fitting
 from nfac.loop import PopulationRun
 from nfac.nets import MLP
 
 
-def throughput(agent: str, world: str, population: int, episodes: int) -> tuple[float, float]:
-    """Default settings as nfac-train composes them (per-world and tuned configs included)."""
-    overrides = [
-        f"env={world}",
-        f"agent={agent}",
-        "seed=1000",
-        f"population={population}",
-        f"episodes={episodes}",
-        "progress=false",
-    ]
-    cfg, _ = compose_train(overrides)
-    run = PopulationRun(cfg)
-    start = time.perf_counter()
-    df = run.run()
-    wall = time.perf_counter() - start
-    # physics steps actually simulated (a failing cartpole step counts; the 5 warm-up do not)
-    steps = df.steps.sum() + (0 if world == "acrobot" else (~df.goal).sum())
-    return steps / wall, len(df) / wall
+def throughput(
+    agent: str, world: str, population: int, episodes: int, preset: str, backend: str, alone: int
+) -> tuple[float, float]:
+    """agent-steps and agent-episodes per CPU-second, as nfac-train composes the run."""
+    seeds = (
+        [[1000 + k] for k in range(alone)]
+        if population == 1
+        else [list(range(1000, 1000 + population))]
+    )
+    steps = rows = cpu = 0.0
+    for group in seeds:
+        overrides = [
+            f"seed={group[0]}",
+            f"population={len(group)}",
+            f"episodes={episodes}",
+            "progress=false",
+            f"preset={preset}",
+        ]
+        if agent == "nfac":
+            overrides.append(f"agent.fit_backend={backend}")
+        cfg = compose(agent, world, *overrides)
+        run = PopulationRun(cfg)
+        start = time.process_time()
+        df = run.run()
+        cpu += time.process_time() - start
+        # physics steps simulated (a failing cartpole step counts; the 5 warm-up do not)
+        steps += df.steps.sum() + (0 if world == "acrobot" else (~df.goal).sum())
+        rows += len(df)
+    return steps / cpu, rows / cpu
 
 
-def fit_gflops(agents: int, samples: int, hidden: int, epochs: int) -> float:
-    """Achieved GFLOP/s of batched critic fits that never stop early."""
+def fit_gflops(
+    agents: int, samples: int, hidden: int, epochs: int, backend: str, threads: int = 1
+) -> tuple[float, float]:
+    """Achieved GFLOP/s (per CPU-second, and per wall-second) of batched critic fits that never
+    stop early: epoch by epoch (torch) or whole fits in one call (numba)."""
     net = MLP(4, hidden, 1, squash_output=False)
     rng = np.random.default_rng(0)
     theta = torch.stack([net.init(rng, 0.1) for _ in range(agents)])
-    fit = Fitting(net, agents, samples, tolerance=0.0, max_epochs=epochs + 1)
+    fit = Fitting(net, agents, samples, tolerance=0.0, max_epochs=epochs + 1, backend=backend)
     x = torch.from_numpy(rng.normal(size=(agents, samples, 4)))
     y = torch.from_numpy(rng.normal(size=(agents, samples, 1)))
     fit.start(
@@ -56,48 +77,79 @@ def fit_gflops(agents: int, samples: int, hidden: int, epochs: int) -> float:
         torch.ones(agents, samples, 1, dtype=torch.float64),
         np.full(agents, samples),
     )
-    fit.epoch(theta)  # build the working set outside the timing
-    start = time.perf_counter()
-    for _ in range(epochs):
-        fit.epoch(theta)
-    wall = time.perf_counter() - start
+    if backend == "torch":
+        fit.epoch(theta)  # build the working set outside the timing
+    cpu, wall = time.process_time(), time.perf_counter()
+    if backend == "torch":
+        for _ in range(epochs):
+            fit.epoch(theta)
+    else:
+        fit.epoch(theta, threads=threads)  # every epoch (one more than torch's: negligible)
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
     flops = 2 * samples * hidden * (2 * 4 + 3 * 1)  # forward 2NH(in+out), backward 2NH(in+2out)
-    return agents * epochs * flops / wall / 1e9
+    total = agents * epochs * flops / 1e9
+    return total / cpu, total / wall
 
 
 def matmul_gflops(size: int = 1024, repeats: int = 10) -> float:
+    """float64 matmul GFLOP/s per CPU-second on one thread."""
     a = torch.rand(size, size, dtype=torch.float64)
     b = torch.rand(size, size, dtype=torch.float64)
     a @ b
-    start = time.perf_counter()
+    start = time.process_time()
     for _ in range(repeats):
         a @ b
-    return 2 * size**3 * repeats / (time.perf_counter() - start) / 1e9
+    return 2 * size**3 * repeats / (time.process_time() - start) / 1e9
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=2)
     parser.add_argument("--worlds", nargs="+", default=["cartpole", "acrobot"])
+    parser.add_argument("--agents", nargs="+", default=["nfac", "cacla"])
     parser.add_argument("--populations", nargs="+", type=int, default=[1, 16, 150])
+    parser.add_argument("--preset", default="original")
+    parser.add_argument("--backends", nargs="+", default=["numba", "torch"])
+    parser.add_argument("--alone", type=int, default=4, help="seeds trained alone for P = 1")
+    parser.add_argument("--skip-training", action="store_true")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    for world in args.worlds:
-        for agent in ("nfac", "cacla"):
-            print(f"\n{agent} on {world}, {args.episodes} episodes per agent, default settings")
-            print(f"  {'P':>4} {'agent-steps/s':>14} {'agent-episodes/s':>17} {'x P=1':>7}")
-            base = None
-            for p in args.populations:
-                steps, episodes = throughput(agent, world, p, args.episodes)
-                base = base or episodes
-                print(f"  {p:>4} {steps:>14.0f} {episodes:>17.3f} {episodes / base:>7.1f}")
-    print("\nRprop critic fits (H=25), one thread, float64:")
-    for agents, samples in ((1, 500), (150, 32), (150, 500)):
-        print(
-            f"  P={agents:>3} N={samples:>3}: {fit_gflops(agents, samples, 25, 200):6.2f} GFLOP/s"
-        )
-    print(f"  large matmul (1024^2, float64): {matmul_gflops():6.2f} GFLOP/s")
-    print("\ntarget: NFAC at P=150 at least 20x the throughput of P=1")
+    kernel.warm_up()  # compile (or load) the fit kernel outside every timing
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
+    if not args.skip_training:
+        for world in args.worlds:
+            for agent in args.agents:
+                for backend in args.backends if agent == "nfac" else ["-"]:
+                    print(
+                        f"\n{agent} on {world}, fits on {backend}, {args.episodes} episodes per "
+                        f"agent, preset={args.preset}; per CPU-second"
+                    )
+                    print(f"  {'P':>4} {'agent-steps/s':>14} {'agent-episodes/s':>17} {'x P=1':>7}")
+                    base = None
+                    for p in args.populations:
+                        steps, episodes = throughput(
+                            agent, world, p, args.episodes, args.preset, backend, args.alone
+                        )
+                        base = base or episodes
+                        print(
+                            f"  {p:>4} {steps:>14.0f} {episodes:>17.3f} {episodes / base:>7.1f}",
+                            flush=True,
+                        )
+    mm = matmul_gflops()
+    print("\nRprop critic fits (H=25), float64, GFLOP/s per CPU-second (% of the matmul's):")
+    for agents, samples in ((1, 500), (1, 32), (150, 32), (150, 500)):
+        shown = []
+        for backend in args.backends:
+            rate, _ = fit_gflops(agents, samples, 25, 200, backend)
+            shown.append(f"{backend} {rate:6.2f} ({100 * rate / mm:4.1f}%)")
+        print(f"  P={agents:>3} N={samples:>3}: " + ",  ".join(shown), flush=True)
+    print(f"  large matmul (1024^2, float64, one thread): {mm:6.2f} GFLOP/s")
+    if "numba" in args.backends:
+        one = fit_gflops(150, 500, 25, 100, "numba", threads=1)[1]
+        two = fit_gflops(150, 500, 25, 100, "numba", threads=2)[1]
+        print(f"  numba, P=150 N=500, wall-clock GFLOP/s: 1 thread {one:.2f}, 2 threads {two:.2f}")
+        print(f"  ({two / one:.2f}x; the other jobs on this machine share the 2 cores)")
+    print(f"load average {os.getloadavg()[0]:.2f} at the end")
 
 
 if __name__ == "__main__":

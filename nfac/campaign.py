@@ -328,6 +328,12 @@ def run_campaign(
     if not _is_int(checkpoint_every) or checkpoint_every < 1:
         raise CampaignError(f"invalid checkpoint_every={checkpoint_every!r}: must be >= 1")
     _check_backend(backend_name, workers)  # before touching the directory
+    if any(run["agent"]["name"] == "nfac" for run in campaign.runs.values()):
+        # the fit kernel compiled once here, into numba's on-disk cache, so that local workers
+        # load it in a second instead of each compiling it (and missing progress notes)
+        from nfac.kernel import warm_up
+
+        warm_up()
     started = time.perf_counter()
     out = Path(out).resolve()  # workers may start elsewhere
     chunks = campaign.chunks()

@@ -77,6 +77,9 @@ class AgentConfig:
     lecun: bool = False  # hidden units sqrt(3) tanh(0.6585 x), N(0, sqrt(fan_in)/2) weights
     persist_actor_rprop: bool = False  # the actor's Rprop state carried across episodes (FANN)
     critic_selection: str = "last"  # or "best": lowest-error iterate, <= 10 non-improving ones
+    # engine (not what is learned): numba runs whole fits compiled, torch one batched epoch per
+    # call; auto = numba where it is installed and compiles (nfac/fit.py, nfac/kernel.py)
+    fit_backend: str = "auto"
     # CACLA
     alpha_actor: float = 0.01
     alpha_critic: float = 0.01
@@ -114,6 +117,7 @@ class AgentConfig:
             ("discount", ("per_step", "per_decision")),
             ("rprop", ("irprop-", "fann")),
             ("critic_selection", ("last", "best")),
+            ("fit_backend", ("auto", "numba", "torch")),
         ):
             value = getattr(self, name)
             _check(value in allowed, f"agent.{name}", value, f"one of {', '.join(allowed)}")

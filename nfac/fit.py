@@ -15,13 +15,23 @@ grouped by dataset length (powers of two), so a short episode is never padded to
 length: an agent costs at most twice its own data. A class with more agents than fit in the
 cache is split into chunks (about ``CHUNK_ELEMENTS`` hidden activations each): past that size an
 epoch is bound by memory traffic, not arithmetic.
+
+Two paths compute the same fits. ``torch`` (above) runs one epoch per call, batched over agents.
+``numba`` (``nfac.kernel``) runs each fitting agent's whole fit, every epoch, in one compiled
+call, agent by agent (and across threads): one call of ``epoch`` then ends every fit. The
+bookkeeping (epochs, MSE, calm count, Rprop state) is the same and lives in the same arrays, so a
+run can switch paths between calls (``Fitting.epoch(backend=...)``). ``auto`` is ``numba`` where
+it imports and compiles, else ``torch``. ``nfac.kernel`` says what holds numerically.
 """
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import torch
 
+from nfac import kernel
 from nfac.nets import MLP
 from nfac.rprop import RULES, RpropState
 
@@ -86,9 +96,11 @@ class Fitting:
         error: str = "squared",
         rprop: str = "irprop-",
         fann_convergence: bool = False,
+        backend: str = "torch",
     ):
         self.net, self.tolerance, self.max_epochs, self.error = net, tolerance, max_epochs, error
         self.rule, self.fann_convergence = RULES[rprop], fann_convergence
+        self.rule_name, self.backend = rprop, backend
         # FANN's MSE of a tanh output is on halved differences: (d / 2)^2
         self.mse_scale = 0.25 if fann_convergence and net.squash_output else 1.0
         self.min_epochs_below = 3 if fann_convergence else 1
@@ -148,14 +160,23 @@ class Fitting:
         self.active[idx] = self.size[idx] > 0
         self._empty = np.union1d(self._empty, idx[self.size[idx] == 0])
 
-    def epoch(self, theta: torch.Tensor) -> tuple[np.ndarray, np.ndarray]:
-        """One epoch for every fitting agent, on rows of ``theta [n, D]``.
+    def epoch(
+        self, theta: torch.Tensor, backend: str | None = None, threads: int = 1
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """One epoch for every fitting agent, on rows of ``theta [n, D]`` (``torch``), or every
+        epoch of their fits (``numba``, on ``threads`` threads): ``backend`` (default: the
+        one given at construction).
 
         Returns the agents whose fit ended now and a boolean array, aligned with them, marking
         those whose numbers diverged (NaN or infinity).
         """
         ended, bad = [self._empty], [np.zeros(len(self._empty), dtype=bool)]
         self._empty = NONE
+        if resolve_backend(backend or self.backend) == "numba" and self.net.outputs == 1:
+            try:
+                return self._whole_fits(theta, ended, bad, threads)
+            except Exception as e:  # a kernel that cannot compile here: the torch path
+                _disable_kernel(e)
         active = np.flatnonzero(self.active)
         if len(active):
             self._theta = theta
@@ -177,6 +198,43 @@ class Fitting:
                         changed = True
                 if changed:
                     self.flush([c])  # the class's members changed: regroup its chunks next epoch
+        return np.concatenate(ended), np.concatenate(bad)
+
+    def _whole_fits(self, theta, ended, bad, threads) -> tuple[np.ndarray, np.ndarray]:
+        self.flush()  # the torch path's working sets, if any, back into the arrays
+        active = np.flatnonzero(self.active)
+        if len(active):
+            if not theta.is_contiguous() or theta.dtype != torch.float64:
+                raise ValueError("the numba path needs contiguous float64 parameters")
+            net = self.net
+            diverged = np.zeros(len(self.active), dtype=bool)
+            kernel.run_fits(
+                active,
+                threads,
+                self.x.numpy(),
+                self.y.numpy(),
+                self.mask.numpy(),
+                self.length,
+                self.size,
+                theta.numpy(),
+                self.rprop.step.numpy(),
+                self.rprop.prev_grad.numpy(),
+                self.epochs,
+                self.mse,
+                self.calm,
+                diverged,
+                net.inputs,
+                net.hidden,
+                net.outputs,
+                kernel.options(net, self.error, self.rule_name),
+                self.mse_scale,
+                self.tolerance,
+                self.min_epochs_below,
+                self.epoch_cap,
+            )
+            self.active[active] = False
+            ended.append(active)
+            bad.append(diverged[active])
         return np.concatenate(ended), np.concatenate(bad)
 
     def _epoch(self, w: _WorkingSet) -> tuple[np.ndarray, np.ndarray]:
@@ -207,3 +265,47 @@ class Fitting:
         if done.any():  # the last step may have overflowed the parameters
             bad |= ~torch.isfinite(w.params).all(dim=1).numpy()
         return done, bad
+
+
+BACKENDS = ("auto", "numba", "torch")
+_KERNEL_OK = [kernel.AVAILABLE]
+
+
+def resolve_backend(backend: str) -> str:
+    """``auto``: the compiled kernel where numba is installed and compiles, else torch; a
+    ``numba`` request on a machine without it also runs on torch (with a warning, once)."""
+    if backend == "torch":
+        return "torch"
+    if not _KERNEL_OK[0]:
+        if backend == "numba" and kernel.AVAILABLE is False and not _WARNED:
+            _WARNED.append(True)
+            warnings.warn("numba is not available: fits run on the torch path", stacklevel=3)
+        return "torch"
+    return "numba"
+
+
+_WARNED: list[bool] = []
+
+
+def _disable_kernel(error: Exception) -> None:
+    if isinstance(error, ValueError):
+        raise error
+    _KERNEL_OK[0] = False
+    warnings.warn(f"the numba fit kernel failed ({error!r}): fits run on torch", stacklevel=3)
+
+
+def outputs(net: MLP, theta: torch.Tensor, idx: np.ndarray, x: torch.Tensor, backend: str):
+    """``net``'s outputs ``[k, N, out]`` for agents ``idx`` (rows of ``theta``) on ``x [k, N,
+    in]``: on the numba path with the kernel's own arithmetic, so that an agent's outputs never
+    depend on which other agents are computed with it."""
+    if resolve_backend(backend) == "numba" and theta.is_contiguous() and net.outputs == 1:
+        x_np = np.ascontiguousarray(x.numpy())
+        out = np.empty((x_np.shape[0], x_np.shape[1], net.outputs))
+        lengths = np.full(len(idx), x_np.shape[1], dtype=np.int64)
+        opts = kernel.options(net, "squared", "irprop-")
+        kernel.forward_agents(
+            np.asarray(idx, dtype=np.int64), x_np, lengths, theta.numpy(), out, net.inputs,
+            net.hidden, opts,
+        )  # fmt: skip
+        return torch.from_numpy(out)
+    return net.output(theta[torch.from_numpy(np.asarray(idx, dtype=np.int64))], x)

@@ -25,3 +25,4 @@ persist_actor_rprop: false  # carry the actor's Rprop state across episodes (FAN
 critic_selection: last  # last iterate | best: lowest-error iterate, <= 10 non-improving
 standard_score: false  # inputs z-scored online
 time_input: false  # the fraction of the episode elapsed as an extra input
+fit_backend: auto  # auto | numba (whole fits compiled) | torch (one batched epoch per call)

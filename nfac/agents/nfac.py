@@ -10,8 +10,9 @@ After each episode, on that episode's transitions only (on-policy):
      the original's ``min_stochastic`` rule) the lowest-error one, the loop then also stopping
      after more than 10 non-improving iterations or once the error is below the tolerance.
 Agents advance through these stages independently: every call of ``work`` runs one Rprop epoch
-for every agent fitting its actor and one for every agent fitting its critic, whatever iteration
-it is in, so nobody waits for the population's slowest fit.
+(torch path), or every epoch of the current fit (numba path: one fitted iteration per call), for
+every agent fitting its actor and for every agent fitting its critic, whatever iteration it is
+in, so nobody waits for the population's slowest fit.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from nfac.agents.common import Updates, networks, rows, stacked_init
 from nfac.buffer import EpisodeBuffer
 from nfac.config import AgentConfig
 from nfac.explore import Streams
-from nfac.fit import NONE, Fitting
+from nfac.fit import NONE, Fitting, outputs
 
 CRITIC_RESTART_SCALE = 0.025  # "from scratch": critic weights uniform in [-0.025, 0.025]
 PATIENCE = 10  # critic_selection=best: stop after more than this many non-improving iterations
@@ -72,7 +73,7 @@ class NFAC:
     def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Greedy actions u and executed (exploratory) actions a for agents ``idx``."""
         x = torch.from_numpy(obs)[:, None, :]
-        u = self.actor.output(self.theta_actor[rows(idx)], x)[:, 0, 0].numpy()
+        u = outputs(self.actor, self.theta_actor, idx, x, self._backend)[:, 0, 0].numpy()
         return u, self.explore(u, idx, self.streams)
 
     def observe(self, idx, s, u, a, r, discount, s2, absorbing) -> None:
@@ -106,7 +107,11 @@ class NFAC:
         self.non_improving[idx] = 0
 
     def _values(self, idx: np.ndarray, s: torch.Tensor) -> torch.Tensor:
-        return self.critic.output(self.theta_critic[rows(idx)], s)
+        return outputs(self.critic, self.theta_critic, idx, s, self._backend)
+
+    @property
+    def _backend(self) -> str:  # read at each call: a resumed run may switch paths
+        return getattr(self.cfg, "fit_backend", "torch")
 
     def _next_critic_iteration(self, idx: np.ndarray) -> None:
         """Targets from the current critic V_k, then (optionally) a fresh critic to fit V_{k+1}."""
@@ -124,14 +129,15 @@ class NFAC:
     def work(self) -> Updates:
         """One Rprop epoch for every fitting agent; returns the agents whose update ended."""
         finished = []
-        done, bad = self.actor_fit.epoch(self.theta_actor)
+        threads = torch.get_num_threads()
+        done, bad = self.actor_fit.epoch(self.theta_actor, self._backend, threads)
         if len(done):
             finished.append(self._stop(done[bad], diverged=True))
             done = done[~bad]
             self.epochs[done] += self.actor_fit.epochs[done]
             self._next_critic_iteration(done)
 
-        done, bad = self.critic_fit.epoch(self.theta_critic)
+        done, bad = self.critic_fit.epoch(self.theta_critic, self._backend, threads)
         if len(done):
             finished.append(self._stop(done[bad], diverged=True))
             done = done[~bad]

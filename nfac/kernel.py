@@ -1,0 +1,383 @@
+"""Whole Rprop fits compiled with numba: one call runs every epoch of a fit, for many agents.
+
+Per agent, every epoch is one pass over that agent's own samples (its dataset is a few KB and
+stays in cache) that computes the forward pass, the error, the gradient and then the Rprop
+update, with the same rules and switches as the torch path (``nfac.fit``): ``irprop-`` and
+``fann``, the squared and tanh error functions, FANN's convergence bookkeeping,
+``clip_derivative`` and LeCun units. Agents are independent, so a call over several agents
+splits them across threads (``threads``), each agent computed by one thread from start to end.
+
+What holds numerically (tested in ``tests/test_kernel.py``):
+
+- a given agent's fit is a function of that agent's data, parameters and Rprop state only: the
+  same in a population of any size, in any order, on any number of threads, bit for bit (each
+  agent is one thread's sequential loop over its own copy of its data);
+- against the torch path the arithmetic differs in the last bits: sums are taken in another
+  order, the sigmoid's exp is this module's own (Cephes' rational form, within ~1e-15 relative
+  of torch's), and a tanh output is 2 sigmoid(2y) - 1. Rprop only reads gradient signs, so the
+  fits stay together: on the tested cases (every switch, 30 epochs) the epochs are the same,
+  the MSE agrees within 1e-13 relative and the weights within 1e-12 (in practice they were
+  bitwise equal). They can part when a last bit flips a comparison (a gradient's sign near 0,
+  an MSE change right at the tolerance); from then on the two paths train different but
+  equally valid agents, so results are reproducible per path, not across paths.
+
+The kernel holds no state: arrays in, arrays out (the caller's numpy views of its tensors), so
+nothing compiled lives in a run's state and a pickled run resumes on either path.
+"""
+
+from __future__ import annotations
+
+import math
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+try:  # the torch path serves machines where numba is missing or cannot compile
+    import numba
+    from numba import njit
+except ImportError:  # pragma: no cover - exercised only without numba
+    numba = None
+
+ETA_PLUS, ETA_MINUS, STEP_MAX, STEP_MIN = 1.2, 0.5, 50.0, 0.0
+FANN_STEP_FLOOR, FANN_WEIGHT_LIMIT = 1e-4, 1500.0
+CLIP, SATURATION = 0.98, 17.0
+LOG2E, C1, C2 = 1.4426950408889634, 6.93145751953125e-1, 1.42860682030941723212e-6
+P0, P1, P2 = 1.26177193074810590878e-4, 3.02994407707441961300e-2, 9.99999999999999999910e-1
+Q0, Q1 = 3.00198505138664455042e-6, 2.52448340349684104192e-3
+Q2, Q3 = 2.27265548208155028766e-1, 2.00000000000000000009e0
+EXP_LIMIT = 708.0
+
+# option bits of a fit
+SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
+
+_FLAGS = {"reassoc", "contract", "nsz"}  # no nnan/ninf: divergence must stay visible
+
+AVAILABLE = numba is not None
+
+
+def options(net, error: str, rule: str) -> int:
+    return (
+        SQUASH * net.squash_output
+        + LECUN * net.lecun
+        + CLIPPED * net.clip_derivative
+        + TANH_ERROR * (error == "tanh")
+        + FANN_RULE * (rule == "fann")
+    )
+
+
+if AVAILABLE:
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _sigmoid(v, k, bits, out, h):
+        """out[j] = 1 / (1 + exp(-v[j])) for j < h, in loops that vectorise: Cody-Waite
+        reduction x = n ln2 + r, |r| <= ln2 / 2, Cephes' rational exp(r) = (Q + rP) / (Q - rP)
+        (P, Q polynomials in r^2; error ~1e-16), 2^n built in the exponent bits (``bits`` is
+        the float64 view of the int64 ``k``), and one division: s = (Q - rP) / ((Q - rP) +
+        2^n (Q + rP)). ``v`` is overwritten (scratch); ``out`` must not be ``v`` (aliased arrays
+        do not vectorise)."""
+        for j in range(h):
+            x = -v[j]
+            xc = min(max(x, -EXP_LIMIT), EXP_LIMIT)
+            n = math.floor(xc * LOG2E + 0.5)
+            r = (xc - n * C1) - n * C2
+            rr = r * r
+            rp = r * ((P0 * rr + P1) * rr + P2)
+            q = ((Q0 * rr + Q1) * rr + Q2) * rr + Q3
+            k[j] = (np.int64(n) + 1023) << 52
+            den = q - rp
+            out[j] = q + rp if x == x else x  # NaN stays NaN: divergence must show
+            v[j] = den
+        for j in range(h):
+            out[j] = v[j] / (v[j] + out[j] * bits[j])
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _forward(xt, n, theta, ni, nh, opts, w):
+        """The network's output on ``n`` samples ``xt [ni, T]``, one output: s = sigmoid(k (x W1
+        + b1)), y = s (2A W2) + (b2 - A sum W2), then tanh(y) = 2 sigmoid(2y) - 1 for a
+        squashed output. ``w`` is flat scratch (``scratch_size``); returns its views (s
+        ``[nh * n]``, hidden unit j at ``s[j n : (j + 1) n]``, the output ``[n]``, and two
+        free rows). All hidden units' sigmoids are one long loop."""
+        lecun = opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
+        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh
+        cap = w.shape[0] // (3 * nh + 4)
+        big = nh * cap
+        s, z = w[: nh * n], w[big : big + nh * n]
+        kb = w[2 * big : 2 * big + nh * n]
+        out, row1 = w[3 * big : 3 * big + n], w[3 * big + cap : 3 * big + cap + n]
+        row2, row3 = w[3 * big + 2 * cap : 3 * big + 2 * cap + n], w[3 * big + 3 * cap :]
+        for j in range(nh):
+            zj = z[j * n : (j + 1) * n]
+            bj = theta[a + j]
+            if ni == 4 and not lecun:  # both worlds: one fused pass
+                w0, w1, w2, w3 = theta[j], theta[nh + j], theta[2 * nh + j], theta[3 * nh + j]
+                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
+                for t in range(n):
+                    zj[t] = bj + w0 * x0[t] + w1 * x1[t] + w2 * x2[t] + w3 * x3[t]
+                continue
+            for t in range(n):
+                zj[t] = bj
+            for i in range(ni):
+                wij = theta[i * nh + j]
+                xi = xt[i]
+                for t in range(n):
+                    zj[t] += wij * xi[t]
+            if lecun:
+                for t in range(n):
+                    zj[t] *= slope
+        _sigmoid(z, kb.view(np.int64), kb, s, nh * n)  # (z apart from s: aliasing would not
+        acc = 0.0  # vectorise)
+        for j in range(nh):
+            acc += theta[b + j]
+        bias = theta[c] - gain * acc
+        for t in range(n):
+            out[t] = bias
+        for j in range(nh):
+            w2 = theta[b + j] * (2.0 * gain)
+            sj = s[j * n : (j + 1) * n]
+            for t in range(n):
+                out[t] += sj[t] * w2
+        if opts & SQUASH:
+            row3 = row3[:n]
+            for t in range(n):
+                row1[t] = 2.0 * out[t]
+            _sigmoid(row1, row3.view(np.int64), row3, row2, n)
+            for t in range(n):
+                out[t] = 2.0 * row2[t] - 1.0
+        return s, out, row1, row2
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _epoch_one(xt, yt, wt, n, size, theta, grad, ni, nh, no, opts, mse_scale, w):
+        """One epoch's MSE (at ``theta``) and gradient (into ``grad``) of one agent whose ``n``
+        samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]``, sample
+        weights ``wt [T]``. Every loop runs over the samples, contiguous, so it vectorises.
+        ``w`` is scratch: ``s [nh, T]``, then rows for z, the outputs, their gradient, the
+        exp's 2^k bits and dL/dz."""
+        squash, clipped = opts & SQUASH, opts & CLIPPED
+        tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
+        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh * no
+        for m in range(grad.shape[0]):
+            grad[m] = 0.0
+        s, out, g, gz = _forward(xt, n, theta, ni, nh, opts, w)
+        sq = 0.0
+        for o in range(1):
+            yo = yt[o]
+            for t in range(n):
+                diff = (yo[t] - out[t]) * wt[t]
+                sq += diff * diff
+                g[t] = diff
+            if tanh_error:
+                for t in range(n):
+                    d = g[t] / 2 if squash else g[t]
+                    if abs(d) < 0.9999999:
+                        e = math.log((1 + d) / (1 - d))
+                    else:
+                        e = SATURATION * (1.0 if d > 0 else -1.0)
+                    g[t] = e * wt[t]
+            for t in range(n):  # d loss / d output (times the output's derivative)
+                gt = -g[t]
+                if squash:
+                    yc = min(max(out[t], -CLIP), CLIP) if clipped else out[t]
+                    gt = gt * (1 - yc * yc)
+                g[t] = gt
+            gb2 = 0.0
+            for t in range(n):
+                gb2 += g[t]
+            grad[c + o] = gb2
+            for j in range(nh):
+                sj = s[j * n : (j + 1) * n]
+                acc = 0.0
+                for t in range(n):
+                    acc += sj[t] * g[t]
+                grad[b + j * no + o] = acc * (2 * gain) - gb2 * gain  # h^T g
+        # hidden layer: dL/dz = sum_o g_o (2A W2) * k s (1 - s), clipped s in [0.01, 0.99]
+        lo, hi = (1.0 - CLIP) / 2, (1.0 + CLIP) / 2
+        for j in range(nh):
+            sj = s[j * n : (j + 1) * n]
+            if ni == 4 and not lecun:  # both worlds: one fused pass
+                w2 = theta[b + j] * 2.0
+                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
+                a0 = a1 = a2 = a3 = ab = 0.0
+                if clipped:
+                    for t in range(n):
+                        sc = min(max(sj[t], lo), hi)
+                        gzt = g[t] * w2 * (sc - sc * sc)
+                        a0 += x0[t] * gzt
+                        a1 += x1[t] * gzt
+                        a2 += x2[t] * gzt
+                        a3 += x3[t] * gzt
+                        ab += gzt
+                else:
+                    for t in range(n):
+                        gzt = g[t] * w2 * (sj[t] - sj[t] * sj[t])
+                        a0 += x0[t] * gzt
+                        a1 += x1[t] * gzt
+                        a2 += x2[t] * gzt
+                        a3 += x3[t] * gzt
+                        ab += gzt
+                grad[j], grad[nh + j], grad[2 * nh + j], grad[3 * nh + j] = a0, a1, a2, a3
+                grad[a + j] = ab
+                continue
+            if no == 1:
+                w2 = theta[b + j * no] * (2.0 * gain)
+                for t in range(n):
+                    gz[t] = g[t] * w2
+            else:  # pragma: no cover - every network here has one output
+                return np.nan
+            if clipped:
+                for t in range(n):
+                    sc = min(max(sj[t], lo), hi)
+                    gz[t] *= sc - sc * sc
+            else:
+                for t in range(n):
+                    gz[t] *= sj[t] - sj[t] * sj[t]
+            if lecun:
+                for t in range(n):
+                    gz[t] *= slope
+            for i in range(ni):
+                xi = xt[i]
+                acc = 0.0
+                for t in range(n):
+                    acc += xi[t] * gz[t]
+                grad[i * nh + j] = acc
+            acc = 0.0
+            for t in range(n):
+                acc += gz[t]
+            grad[a + j] = acc
+        return sq / size * mse_scale
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _rprop(theta, grad, step, prev, fann):
+        """One Rprop step on every weight, written with selects (no branches) so it vectorises:
+        FANN's variant (``fann``) or iRprop-, exactly as ``nfac.rprop`` states them."""
+        d = theta.shape[0]
+        if fann:
+            for m in range(d):
+                gm = grad[m]
+                changed = gm * prev[m] < 0
+                st = max(step[m], FANN_STEP_FLOOR)
+                st = max(st * ETA_MINUS, STEP_MIN) if changed else min(st * ETA_PLUS, STEP_MAX)
+                gm = 0.0 if changed else gm
+                step[m] = st
+                w = theta[m] - st if gm > 0 else theta[m] + st
+                theta[m] = min(max(w, -FANN_WEIGHT_LIMIT), FANN_WEIGHT_LIMIT)
+                prev[m] = gm
+        else:
+            for m in range(d):
+                gm = grad[m]
+                agreement = gm * prev[m]
+                st = step[m]
+                grown = min(st * ETA_PLUS, STEP_MAX)
+                shrunk = max(st * ETA_MINUS, STEP_MIN)
+                st = grown if agreement > 0 else (shrunk if agreement < 0 else st)
+                gm = 0.0 if agreement < 0 else gm
+                step[m] = st
+                w = theta[m]
+                theta[m] = w - st if gm > 0 else (w + st if gm < 0 else w)
+                prev[m] = gm
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def fit_agents(
+        idx, x, y, mask, length, size, theta, step, prev, epochs, mse, calm, diverged,
+        ni, nh, no, opts, mse_scale, tolerance, min_epochs_below, epoch_cap,
+    ):  # fmt: skip
+        """Fit agents ``idx`` to the end (rows of the population's arrays, in place): every
+        epoch until the MSE changes by less than ``tolerance`` twice, falls below it (from
+        epoch ``min_epochs_below``), turns non-finite, or ``epoch_cap`` is reached."""
+        d = theta.shape[1]
+        cap = x.shape[1]
+        w = np.zeros((3 * nh + 4) * cap)
+        xt, yt, wt = np.zeros((ni, cap)), np.zeros((no, cap)), np.zeros(cap)
+        grad = np.zeros(d)
+        fann = (opts & FANN_RULE) != 0
+        for q in range(idx.shape[0]):
+            p = idx[q]
+            n = length[p]
+            for t in range(n):
+                for i in range(ni):
+                    xt[i, t] = x[p, t, i]
+                for o in range(no):
+                    yt[o, t] = y[p, t, o]
+                wt[t] = mask[p, t, 0]
+            th, st, pv = theta[p], step[p], prev[p]
+            last = mse[p]
+            n_calm = calm[p]
+            e = epochs[p]
+            bad = False
+            while True:
+                err = _epoch_one(xt, yt, wt, n, size[p], th, grad, ni, nh, no, opts, mse_scale, w)
+                _rprop(th, grad, st, pv, fann)
+                e += 1
+                settled = abs(err - last) < tolerance  # False at the first epoch (NaN)
+                n_calm = n_calm + 1 if settled else 0
+                last = err
+                if not math.isfinite(err):
+                    bad = True
+                    break
+                if n_calm >= 2 or (err < tolerance and e >= min_epochs_below) or e >= epoch_cap:
+                    break
+            if not bad:
+                for m in range(d):
+                    if not math.isfinite(th[m]):
+                        bad = True
+                        break
+            epochs[p], mse[p], calm[p], diverged[p] = e, last, n_calm, bad
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def forward_agents(idx, x, length, theta, out, ni, nh, opts):
+        """Outputs ``out[q, t, 0]`` of agent ``idx[q]``'s network on its inputs ``x[q, t]``,
+        ``t < length[q]``: the fits' own forward pass."""
+        cap = x.shape[1]
+        w = np.zeros((3 * nh + 4) * cap)
+        xt = np.zeros((ni, cap))
+        for q in range(idx.shape[0]):
+            n = length[q]
+            for t in range(n):
+                for i in range(ni):
+                    xt[i, t] = x[q, t, i]
+            y = _forward(xt, n, theta[idx[q]], ni, nh, opts, w)[1]
+            for t in range(n):
+                out[q, t, 0] = y[t]
+
+
+_POOLS: dict[int, ThreadPoolExecutor] = {}  # module state, never a run's: runs pickle without it
+
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    if threads not in _POOLS:
+        _POOLS[threads] = ThreadPoolExecutor(threads, thread_name_prefix="nfac-fit")
+    return _POOLS[threads]
+
+
+def run_fits(idx: np.ndarray, threads: int, *args) -> None:
+    """``fit_agents`` over ``idx``, one agent at a time per thread (dynamic: fits differ in
+    length), the longest datasets first."""
+    if threads <= 1 or len(idx) <= 1:
+        fit_agents(idx, *args)
+        return
+    length = args[3]
+    order = idx[np.argsort(-length[idx], kind="stable")]
+    list(_pool(threads).map(lambda p: fit_agents(np.array([p]), *args), order))
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every kernel, outside any timing."""
+    if not AVAILABLE:
+        return
+    import torch
+
+    from nfac.fit import Fitting
+    from nfac.nets import MLP
+
+    net = MLP(4, 3, 1, squash_output=True)
+    f = Fitting(net, 1, 4, 0.0, 2, backend="numba")
+    ones = torch.ones(1, 4, 4, dtype=torch.float64)
+    f.start(np.array([0]), ones, ones[..., :1], ones[..., :1], np.array([4]))
+    theta = torch.zeros(1, net.size, dtype=torch.float64)
+    f.epoch(theta)
+    forward_agents(
+        np.array([0]), ones.numpy(), np.array([4]), theta.numpy(), np.zeros((1, 4, 1)), 4, 3, 0
+    )

@@ -1,0 +1,161 @@
+"""The compiled fit kernel (nfac/kernel.py) against the torch path, and the engine's promises on
+it: a seed alone equals it inside a population bit for bit, on any number of threads; runs
+pickle without compiled objects and resume; the torch path stays available."""
+
+import itertools
+import pickle
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+from nfac import fit as fit_module
+from nfac.config import compose
+from nfac.fit import Fitting, outputs, resolve_backend
+from nfac.kernel import AVAILABLE
+from nfac.loop import COLUMNS, PopulationRun
+from nfac.nets import MLP
+
+needs_numba = pytest.mark.skipif(not AVAILABLE, reason="numba is not installed")
+
+COMBOS = list(
+    itertools.product([False, True], [False, True], ["squared", "tanh"], ["irprop-", "fann"])
+)
+
+
+def fitting(backend, squash, lecun, clip, error, rule, epochs, n=3, width=37, seed=0, only=None):
+    net = MLP(4, 5 if squash else 25, 1, squash_output=squash, lecun=lecun, clip_derivative=clip)
+    rng = np.random.default_rng(seed)
+    theta = torch.stack([net.init(rng, 0.5) for _ in range(n)])
+    f = Fitting(net, n, 64, 0.0, epochs, error, rule, fann_convergence=True, backend=backend)
+    x = torch.from_numpy(rng.normal(size=(n, width, 4)))
+    y = torch.from_numpy(rng.uniform(-0.9, 0.9, size=(n, width, 1)))
+    mask = torch.from_numpy((rng.uniform(size=(n, width, 1)) < 0.8).astype(float))
+    lengths = np.array([width - 5 * k for k in range(n)])  # datasets of different lengths
+    mask[torch.arange(width)[None, :] >= torch.from_numpy(lengths)[:, None]] = 0.0
+    k = np.arange(n) if only is None else np.asarray(only)
+    f.start(k, x[k], y[k], mask[k], lengths[k])
+    return f, theta
+
+
+def fit_to_end(f, theta):
+    while f.active.any():
+        f.epoch(theta)
+    return theta
+
+
+@needs_numba
+@pytest.mark.parametrize("squash,clip,error,rule", COMBOS)
+@pytest.mark.parametrize("lecun", [False, True])
+def test_kernel_fits_match_the_torch_path(squash, clip, error, rule, lecun):
+    """Every switch: the same epochs, MSE within 1e-13 relative, parameters and Rprop state
+    within 1e-12 after 30 epochs (sums in another order; the kernel's own exp)."""
+    runs = {}
+    for backend in ("torch", "numba"):
+        f, theta = fitting(backend, squash, lecun, clip, error, rule, 30)
+        runs[backend] = (fit_to_end(f, theta), f)
+    (t_theta, t_fit), (n_theta, n_fit) = runs["torch"], runs["numba"]
+    np.testing.assert_array_equal(t_fit.epochs, n_fit.epochs)
+    np.testing.assert_allclose(n_fit.mse, t_fit.mse, rtol=1e-13, atol=1e-15)
+    torch.testing.assert_close(n_theta, t_theta, rtol=0, atol=1e-12)
+    torch.testing.assert_close(n_fit.rprop.step, t_fit.rprop.step, rtol=0, atol=1e-12)
+
+
+@needs_numba
+@pytest.mark.parametrize("squash,lecun", [(False, False), (True, False), (False, True)])
+def test_kernel_outputs_match_the_torch_forward(squash, lecun):
+    net = MLP(4, 25, 1, squash_output=squash, lecun=lecun)
+    rng = np.random.default_rng(3)
+    theta = torch.stack([net.init(rng, 2.0) for _ in range(5)])
+    x = torch.from_numpy(rng.normal(size=(2, 9, 4)) * 3)
+    idx = np.array([4, 1])
+    ours = outputs(net, theta, idx, x, "numba")
+    torch.testing.assert_close(ours, net.output(theta[idx], x), rtol=1e-12, atol=1e-13)
+
+
+@needs_numba
+def test_the_kernel_keeps_fanns_stopping_rules():
+    """Below-tolerance stops from the third epoch, and the cap allows one more epoch."""
+    f, theta = fitting("numba", True, False, True, "tanh", "fann", 5)
+    f.tolerance = 1e3  # every MSE is below it
+    fit_to_end(f, theta)
+    assert (f.epochs == 3).all()
+    f, theta = fitting("numba", True, False, True, "tanh", "fann", 5)
+    fit_to_end(f, theta)
+    assert (f.epochs == 6).all()
+
+
+@needs_numba
+def test_a_fit_does_not_depend_on_the_other_agents_or_the_threads():
+    args = ("numba", False, False, True, "tanh", "fann", 200)
+    alone, theta_alone = fitting(*args, n=6, seed=4, only=[2])
+    fit_to_end(alone, theta_alone)
+    for threads in (1, 2):
+        many, theta = fitting(*args, n=6, seed=4)
+        while many.active.any():
+            many.epoch(theta, threads=threads)
+        assert torch.equal(theta[2], theta_alone[2])
+        assert many.epochs[2] == alone.epochs[2] and many.mse[2] == alone.mse[2]
+        assert torch.equal(many.rprop.step[2], alone.rprop.step[2])
+
+
+def exact(a: pd.DataFrame, b: pd.DataFrame) -> None:
+    cols = [c for c in COLUMNS if c != "wall_time"]
+    pd.testing.assert_frame_equal(
+        a[cols].reset_index(drop=True), b[cols].reset_index(drop=True), check_exact=True
+    )
+
+
+BASE = [
+    "preset=original",
+    "episodes=3",
+    "progress=false",
+    "agent.decision_each=10",
+    "agent.actor_epochs=200",
+    "agent.critic_epochs=200",
+    "agent.fitted_iterations=6",
+    "agent.fit_backend=numba",
+]
+
+
+@needs_numba
+@pytest.mark.parametrize("world", ["acrobot", "cartpole"])
+def test_a_seed_alone_equals_it_in_a_population_bit_for_bit(world):
+    together = PopulationRun(compose("nfac", world, *BASE, "seed=5", "population=4", "threads=2"))
+    alone = PopulationRun(compose("nfac", world, *BASE, "seed=7", "population=1"))
+    df = together.run()
+    exact(df[df.seed == 7], alone.run())
+    assert torch.equal(together.agent.theta_actor[2], alone.agent.theta_actor[0])
+    assert torch.equal(together.agent.theta_critic[2], alone.agent.theta_critic[0])
+
+
+@needs_numba
+def test_a_run_pickles_without_compiled_objects_and_resumes_identically():
+    whole = PopulationRun(compose("nfac", "cartpole", *BASE, "seed=1", "population=3")).run()
+    run = PopulationRun(compose("nfac", "cartpole", *BASE, "seed=1", "population=3"))
+    run.run(until=1)
+    state = pickle.dumps(run)
+    assert b"numba.core" not in state and b"Dispatcher" not in state and b"concurrent" not in state
+    exact(pickle.loads(state).run(), whole)
+
+
+@needs_numba
+def test_a_run_can_switch_paths_between_episodes():
+    """A checkpoint written on one path resumes on the other (same state, same arrays)."""
+    run = PopulationRun(compose("nfac", "acrobot", *BASE, "seed=2", "population=2"))
+    run.run(until=1)
+    run.cfg.agent.fit_backend = "torch"
+    run.run(until=2)
+    run.cfg.agent.fit_backend = "numba"
+    df = run.run()
+    assert len(df) == 6 and not df.diverged.any()
+
+
+def test_the_torch_path_is_used_when_asked_or_when_the_kernel_is_missing(monkeypatch):
+    assert resolve_backend("torch") == "torch"
+    monkeypatch.setattr(fit_module, "_KERNEL_OK", [False])
+    assert resolve_backend("auto") == "torch"
+    f, theta = fitting("auto", True, False, False, "squared", "irprop-", 5)
+    f.epoch(theta)
+    assert f.active.any() and (f.epochs == 1).all()  # one epoch per call: the torch path
