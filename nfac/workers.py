@@ -125,6 +125,11 @@ def run_chunk(
         result.details = traceback.format_exc()
     result.seconds = time.perf_counter() - started
     result.cpu_seconds = time.process_time() - cpu
+    if parent is not None and os.getppid() != parent:
+        # the campaign was killed while this chunk ran (fast chunks can end before a progress
+        # note sees it): nobody will read the result, and an idle orphan would linger; the
+        # chunk's Parquet (if it got that far) lets a rerun skip it
+        os._exit(1)
     return result
 
 
