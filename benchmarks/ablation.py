@@ -8,7 +8,7 @@ preset=original`` composes it plus the variant's overrides. Results are stored i
 reused, so a killed ablation resumes where it stopped. The table gives, per variant and world:
 the share of runs that reached the goal (Acrobot) or held the pole 500 steps (Cartpole), the
 median best-so-far at checkpoint episodes, Rprop epochs per update and CPU-seconds per
-agent-episode.
+agent-episode. NFAC's Cartpole fits are capped as in the quick campaign unless ``--uncapped``.
 """
 
 from __future__ import annotations
@@ -56,8 +56,17 @@ FLIPS = {"LECUN": "lecun", "STANDARD_SCORE": "standard_score", "TIME_INPUT": "ti
 CHECKPOINTS = {"acrobot": (25, 50, 100, 150), "cartpole": (50, 100, 150, 300, 500)}
 
 
-def overrides(agent: str, world: str, variant: str, seeds: int, episodes: int) -> list[str]:
+# NFAC's Cartpole fits as the quick campaign caps them (sweeps/campaign/quick.yaml): uncapped,
+# the original's fits cost over 2 CPU-s per agent-episode, beyond an ablation's budget here
+CARTPOLE_CAPS = ["agent.actor_epochs=300", "agent.critic_epochs=300", "agent.fitted_iterations=5"]
+
+
+def overrides(
+    agent: str, world: str, variant: str, seeds: int, episodes: int, capped: bool = True
+) -> list[str]:
     base = ["preset=original", f"population={seeds}", f"episodes={episodes}", "progress=false"]
+    if agent == "nfac" and world == "cartpole" and capped:
+        base += CARTPOLE_CAPS
     out = []
     for o in VARIANTS[agent][variant]:
         if o in FLIPS:  # flip whatever the preset sets for this world
@@ -68,11 +77,13 @@ def overrides(agent: str, world: str, variant: str, seeds: int, episodes: int) -
     return base + out
 
 
-def run_variant(agent: str, world: str, variant: str, seeds: int, episodes: int, out: Path):
+def run_variant(
+    agent: str, world: str, variant: str, seeds: int, episodes: int, out: Path, capped: bool
+):
     path = out / f"{agent}-{world}-{variant}.parquet"
     if path.exists():
         return pd.read_parquet(path)
-    cfg = compose(agent, world, *overrides(agent, world, variant, seeds, episodes))
+    cfg = compose(agent, world, *overrides(agent, world, variant, seeds, episodes, capped))
     started = time.process_time()
     df = PopulationRun(cfg).run()
     df["cpu_seconds"] = time.process_time() - started  # the whole run's, one thread
@@ -107,6 +118,7 @@ def main() -> None:
     parser.add_argument("--variants", nargs="*", default=None, help="default: all")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("runs/ablation"))
+    parser.add_argument("--uncapped", action="store_true", help="NFAC Cartpole without caps")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     worlds = {w: n for w, n in (("acrobot", args.acrobot), ("cartpole", args.cartpole)) if n}
@@ -118,7 +130,8 @@ def main() -> None:
         if args.variants is None or variant in args.variants
     ]
     frames = Parallel(n_jobs=args.jobs, verbose=5)(
-        delayed(run_variant)(a, w, v, args.seeds, worlds[w], args.out) for a, w, v in jobs
+        delayed(run_variant)(a, w, v, args.seeds, worlds[w], args.out, not args.uncapped)
+        for a, w, v in jobs
     )
     for world in worlds:
         rows = [
