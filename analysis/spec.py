@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-HORIZON = 500  # episode length cap in both worlds (DESIGN.md section 4)
+HORIZON = 500  # episode length cap in both worlds (README: the worlds)
 
 
 @dataclass(frozen=True)

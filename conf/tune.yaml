@@ -1,4 +1,4 @@
-# nfac-tune: an Optuna study of one agent's meta-parameters on one world (DESIGN section 8).
+# nfac-tune: an Optuna study of one agent's meta-parameters on one world (README: tuning).
 #   nfac-tune env=cartpole agent=nfac trials=12 population=4 episodes=40
 #   nfac-tune ... workers=2 storage=journal           # local worker processes share the study
 #   nfac-tune ... storage=postgresql://user:pw@host/db # several machines share it

@@ -1,4 +1,4 @@
-"""nfac-tune: an Optuna study of one agent's meta-parameters on one world (DESIGN sections 5, 6, 8).
+"""nfac-tune: an Optuna study of one agent's meta-parameters on one world (README: tuning).
 
 Objective. Every trial trains the same tuning seeds (common random numbers: two trials differ only
 in their meta-parameters, not in their luck) as one population for N episodes, and is scored as

@@ -1,4 +1,4 @@
-"""The compiled MJCF models equal the paper's specification (DESIGN section 4)."""
+"""The compiled MJCF models equal the paper's specification (README: the worlds)."""
 
 import mujoco
 import numpy as np

@@ -1,4 +1,4 @@
-# Neural Fitted Actor-Critic (DESIGN section 5). Unpublished meta-parameters: tune with nfac-tune.
+# Neural Fitted Actor-Critic (README; docs/fidelity.md relates it to the original code). Unpublished meta-parameters: tune with nfac-tune.
 name: nfac
 gamma: 0.99
 decision_each: 1

@@ -1,4 +1,4 @@
-# Acrobot double swing-up (DESIGN section 4); the paper explores it epsilon-greedily.
+# Acrobot double swing-up (README: the worlds); the paper explores it epsilon-greedily.
 name: acrobot
 integrator: euler
 exploration: epsilon_greedy

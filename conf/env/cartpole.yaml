@@ -1,4 +1,4 @@
-# Cartpole balance (DESIGN section 4); the paper explores it with a truncated Gaussian.
+# Cartpole balance (README: the worlds); the paper explores it with a truncated Gaussian.
 name: cartpole
 integrator: euler
 exploration: gaussian
