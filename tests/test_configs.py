@@ -50,5 +50,7 @@ def test_python_compose_equals_the_command_line_field_by_field(args):
         timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
-    cli = from_dict(yaml.safe_load(proc.stdout))
+    plain = yaml.safe_load(proc.stdout)
+    assert plain.pop("tuned") is None  # no tuned file named: nothing to merge
+    cli = from_dict(plain)
     assert dataclasses.asdict(cli) == dataclasses.asdict(compose(agent, world, *overrides))
