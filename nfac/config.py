@@ -133,12 +133,12 @@ class TrainConfig:
 
     env: EnvConfig = field(default_factory=EnvConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
-    preset: str = "default"  # which conf/preset/ the agent's settings were composed with
     seed: int = 0
     population: int = 1
     episodes: int = 300
     threads: int = 1  # torch threads: populations are parallel over agents, not inside ops
     progress: bool = True
+    preset: str = "default"  # which conf/preset/ the agent's settings were composed with
 
     def validate(self) -> TrainConfig:
         self.env.validate()

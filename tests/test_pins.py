@@ -7,7 +7,6 @@ import pandas as pd
 import pytest
 import torch
 
-from analysis.curves import quantile_curves
 from analysis.figures import figure2
 from analysis.load import check_frame
 from analysis.synthetic import first_success_steps, run_frame
@@ -109,8 +108,14 @@ def test_actor_targets_use_the_critic_before_its_update():
 
 
 def test_an_update_ends_and_reports_its_numbers():
+    # the torch path: one epoch per call (the compiled kernel runs a whole fit in one call)
     agent, _, _ = nfac_with_episode(
-        [0.1, 0.0, 1.0], [0.0, 0.0, 1.0], actor_epochs=40, critic_epochs=40, fitted_iterations=3
+        [0.1, 0.0, 1.0],
+        [0.0, 0.0, 1.0],
+        actor_epochs=40,
+        critic_epochs=40,
+        fitted_iterations=3,
+        fit_backend="torch",
     )
     agent.end_episode(np.array([0]))
     calls = 0
@@ -337,8 +342,7 @@ def test_figure2_draws_its_curves(tmp_path):
         run_frame("nfac", "acrobot", seed, first_success_steps(60, first, 300, "acrobot"))
         for seed, first in enumerate((10, 20, 30, 40))
     ]
-    curves = quantile_curves(check_frame(pd.concat(frames)))
-    png = next(p for p in figure2(curves, tmp_path) if p.suffix == ".png")
+    png = next(p for p in figure2(check_frame(pd.concat(frames)), tmp_path) if p.suffix == ".png")
     image = matplotlib.image.imread(png)[..., :3]
     colored = (image.max(axis=2) - image.min(axis=2)) > 0.25  # not white, grey or black
     assert colored.sum() > 500  # the median line and the quartile band
