@@ -4,10 +4,12 @@
 #   nfac-campaign backend=dask dask.scheduler_address=tcp://head:8786   # a Dask cluster
 # Rerunning the same command resumes; a changed config is refused unless fresh=true.
 defaults:
-  - campaign: quick
   - _self_
+  - campaign: quick
+  # preset=default|original (conf/preset/) wins over the campaign's own preset; none: the campaign's
+  - optional preset: null
 
-preset: null  # default | original (the authors' code as it ran); null: the campaign's own
+preset: null
 out: runs/${campaign.name}  # the campaign directory: manifest.json, chunks/*.parquet
                            # (under -m: each sweep point's own directory, see hydra.sweep)
 checkpoint_every: 50  # episodes between checkpoints of a running chunk

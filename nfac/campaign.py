@@ -586,10 +586,7 @@ class _Bar:
 def _main(cfg: DictConfig) -> None:
     prog = "nfac-campaign"
     try:
-        spec = OmegaConf.to_container(cfg.campaign, resolve=True)
-        if cfg.preset is not None:  # nfac-campaign preset=original: wins over the definition's
-            spec["preset"] = cfg.preset
-        campaign = define(spec)
+        campaign = define_command(OmegaConf.to_container(cfg, resolve=True))
         failures = run_campaign(
             campaign,
             campaign_dir(cfg),
@@ -622,10 +619,19 @@ def campaign_dir(cfg: DictConfig) -> str:
     return cfg.out
 
 
+def define_command(plain: dict[str, Any]) -> Campaign:
+    """The campaign of a resolved ``nfac-campaign`` config: its definition, with the command's
+    ``preset=`` (when given) winning over the definition's."""
+    spec = dict(plain["campaign"])
+    if plain.get("preset") is not None:
+        spec["preset"] = plain["preset"]
+    return define(spec)
+
+
 def _check_command(plain: dict, args: list[str], run_dir: Path) -> None:
     """Everything ``nfac-campaign`` refuses, checked before Hydra writes into the directory."""
     checks.worlds_load()
-    campaign = define(plain["campaign"])
+    campaign = define_command(plain)
     _check_backend(plain["backend"], plain["workers"])
     every = plain["checkpoint_every"]
     if not _is_int(every) or every < 1:

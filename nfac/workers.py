@@ -154,9 +154,16 @@ def write_chunk(df: pd.DataFrame, path: Path, chunk: Chunk) -> None:
     """A chunk's results, atomically, with its config hash and seeds in the file's metadata
     (what a resumed campaign checks before it skips the chunk)."""
     table = pa.Table.from_pandas(df, preserve_index=False)
-    note = json.dumps({"config_hash": config_hash(chunk.config), "seeds": list(chunk.seeds)})
+    note = json.dumps({"config_hash": chunk_hash(chunk), "seeds": list(chunk.seeds)})
     table = table.replace_schema_metadata({**(table.schema.metadata or {}), META: note.encode()})
     atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def chunk_hash(chunk: Chunk) -> str:
+    """The hash of what a chunk's results depend on: its run's config without the campaign's
+    seed range (``seed``, ``population``), which changes when a campaign grows; the chunk's own
+    seeds are recorded beside it."""
+    return config_hash({k: v for k, v in chunk.config.items() if k not in ("seed", "population")})
 
 
 def chunk_problem(path: Path, chunk: Chunk) -> str | None:
@@ -174,7 +181,7 @@ def chunk_problem(path: Path, chunk: Chunk) -> str | None:
             note = json.loads(note)
         except ValueError:
             return "of unreadable metadata"
-        if note.get("config_hash") != config_hash(chunk.config):
+        if note.get("config_hash") != chunk_hash(chunk):
             return "of another config"
         if note.get("seeds") != list(chunk.seeds):
             return "of other seeds"

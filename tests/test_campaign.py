@@ -202,6 +202,9 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
         "workers=2",
         "progress=false",
         *NFAC_CAPS,
+        # the torch path's per-epoch fits: the compiled kernel ends a chunk this small before
+        # its orphaned workers notice the kill, leaving no checkpoint to resume from
+        "+campaign.overrides.nfac.agent.fit_backend=torch",
         f"out={tmp_path / 'c'}",
     ]
     out = tmp_path / "c"
@@ -264,6 +267,7 @@ def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
     assert run_campaign(first, out, backend_name="sequential", progress=False) == []
     args = [
         "campaign=quick",
+        "preset=default",  # the dataclass defaults the reference configs hold
         "campaign.name=t",
         "campaign.agents=[random]",
         "campaign.worlds=[cartpole]",

@@ -16,6 +16,7 @@ from nfac.loop import COLUMNS
 CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
 TINY = [
     "campaign=quick",
+    "preset=default",  # the dataclass defaults the reference configs hold
     "campaign.agents=[random]",
     "campaign.worlds=[cartpole]",
     "campaign.episodes.cartpole=4",

@@ -193,8 +193,8 @@ CASES = [
     Case(
         "campaign-changed-config",
         "nfac-campaign",
-        [*TINY_CAMPAIGN, "campaign.seeds=3", "out={tmp}/out"],
-        ["different config", "runs.random-cartpole.population changed", "fresh=true"],
+        [*TINY_CAMPAIGN, "campaign.episodes.cartpole=4", "out={tmp}/out"],  # more seeds: growth
+        ["different config", "campaign.episodes.cartpole changed from 3 to 4", "fresh=true"],
         setup=_campaign_dir(None),
         absent=[],
     ),
