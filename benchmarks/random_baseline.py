@@ -35,7 +35,7 @@ def random_run(world: str, decision_each: int, seeds: int, episodes: int):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=32)
-    parser.add_argument("--acrobot", type=int, nargs="*", default=[5, 8, 10, 12, 15, 20])
+    parser.add_argument("--acrobot", type=int, nargs="*", default=[5, 8, 10, 12, 13, 14, 15, 20])
     parser.add_argument("--cartpole", type=int, nargs="*", default=[1, 2, 4, 10])
     args = parser.parse_args()
     print(
