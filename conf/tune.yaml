@@ -75,7 +75,7 @@ hydra:
         reevaluate.top=3           the best trials rerun on fresh seeds (reevaluate.seed,
                                    reevaluate.population); the best of them is exported
         baseline=true              the first trial runs the agent's defaults (the yardstick)
-        export=tuned               tuned: conf/tuned/<agent>-<world>.yaml | a .yaml path | null
+        export=out                 out: <out>/<agent>-<world>.yaml (nfac-train tuned=<file>) | a .yaml path | null
         threads=1, progress=true
 
       Tab completion: eval "$$(nfac-tune -sc install=bash)"

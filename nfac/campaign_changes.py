@@ -49,7 +49,8 @@ def user_key(dotted: str, old: dict, new: dict) -> str:
         elif key == "episodes":
             name = f"campaign.episodes.{world}"
         else:  # an agent or env setting: from conf/, a tuned file, or campaign.overrides
-            name = f"{key} of run {run} (campaign.overrides, conf/tuned/ or conf/per_world/)"
+            where = "campaign.overrides, a tuned file, the preset or conf/per_world/"
+            name = f"{key} of run {run} ({where})"
         return f"{name} changed from {was!r} to {now!r}"
     return f"campaign.{dotted} changed from {was!r} to {now!r}"
 

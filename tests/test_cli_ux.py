@@ -32,7 +32,7 @@ def command(prog, *args, cwd, env=None):
     "prog,keys",
     [
         ("nfac-train", ["population=16", "episodes=300", "agent=nfac|cacla|random", "seed=0"]),
-        ("nfac-tune", ["trials=12", "storage=sqlite", "workers=1", "export=tuned", "pruner.name"]),
+        ("nfac-tune", ["trials=12", "storage=sqlite", "workers=1", "export=out", "pruner.name"]),
     ],
 )
 def test_help_has_examples_and_a_line_per_key(tmp_path, prog, keys):
