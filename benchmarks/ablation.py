@@ -92,16 +92,20 @@ def run_variant(
     return df
 
 
-def summary(df: pd.DataFrame, world: str) -> dict[str, str]:
+def summary(df: pd.DataFrame, world: str, episodes: int) -> dict[str, str]:
+    """One variant's row. A run that diverged stops early; it counts in every column with its
+    best-so-far frozen where it stopped (as the report counts it), never dropped."""
     lower = world == "acrobot"
-    last = df[df.episode == df.episode.max()]
-    success = (last.best < 500) if lower else (last.best >= 500)
-    row = {"runs at goal": f"{int(success.sum())}/{len(last)}"}
-    last_episode = int(df.episode.max())
-    for e in sorted({*(c for c in CHECKPOINTS[world] if c < last_episode), last_episode}):
-        row[f"median best @{e}"] = f"{np.median(df[df.episode == e].best):g}"
+    best = df.pivot(index="episode", columns="seed", values="best").reindex(range(1, episodes + 1))
+    best = best.ffill()  # diverged runs keep their last best-so-far
+    final = best.iloc[-1]
+    success = (final < 500) if lower else (final >= 500)
+    diverged = int(df.groupby("seed").diverged.any().sum())
+    row = {"runs at goal": f"{int(success.sum())}/{len(final)}", "diverged": str(diverged)}
+    for e in (*(c for c in CHECKPOINTS[world] if c < episodes), episodes):
+        row[f"median best @{e}"] = f"{np.median(best.loc[e]):g}"
     if lower:
-        late = df[df.episode > df.episode.max() - 50]
+        late = df[df.episode > episodes - 50]
         row["goal rate, last 50 ep."] = f"{late.goal.mean():.2f}"
     updates = df[df.epochs > 0]
     row["epochs / update"] = f"{updates.epochs.mean():.0f}" if len(updates) else "0"
@@ -135,7 +139,7 @@ def main() -> None:
     )
     for world in worlds:
         rows = [
-            {"agent": a, "variant": v, **summary(df, w)}
+            {"agent": a, "variant": v, **summary(df, w, worlds[w])}
             for (a, w, v), df in zip(jobs, frames, strict=True)
             if w == world
         ]
