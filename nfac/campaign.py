@@ -41,7 +41,15 @@ from tqdm.contrib.logging import logging_redirect_tqdm
 from nfac import campaign_changes as changes
 from nfac import checks, completion
 from nfac.cli import fail, preflight
-from nfac.config import AGENTS, PRESETS, WORLDS, ConfigError, TrainConfig, from_dict
+from nfac.config import (
+    AGENTS,
+    PRESETS,
+    WORLDS,
+    ConfigError,
+    TrainConfig,
+    compose_plain,
+    from_dict,
+)
 from nfac.progress import Progress
 from nfac.results import config_hash, manifest, provenance, write_json
 from nfac.tuned import apply_tuned
@@ -183,19 +191,10 @@ def _tuned(plain: dict, extra: tuple[dict | None, ...]) -> tuple[dict, dict | No
 def compose_run(
     agent: str, world: str, *overrides: dict | None, preset: str = "default"
 ) -> dict[str, Any]:
-    """``conf/train.yaml`` for this agent, world and preset, with dict overrides merged on
-    top."""
-    from hydra import compose, initialize_config_module
-    from hydra.core.global_hydra import GlobalHydra
-
-    args = [f"agent={agent}", f"env={world}", f"preset={preset}"]
-    if GlobalHydra.instance().is_initialized():  # inside nfac-campaign: Hydra is set up
-        cfg = compose("train", overrides=args)
-    else:
-        with initialize_config_module("conf", version_base="1.3"):
-            cfg = compose("train", overrides=args)
+    """``conf/train.yaml`` for this agent, world and preset (composed as ``nfac-train`` composes
+    it), with dict overrides merged on top."""
     # merged as plain data, so that an unknown key reaches from_dict's one-line message
-    merged = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    merged = OmegaConf.create(compose_plain([f"agent={agent}", f"env={world}", f"preset={preset}"]))
     for extra in overrides:
         if extra:
             merged = OmegaConf.merge(merged, OmegaConf.create(extra))
