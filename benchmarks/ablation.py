@@ -22,8 +22,8 @@ import pandas as pd
 from joblib import Parallel, delayed
 
 from nfac.config import compose
-from nfac.loop import PopulationRun
-from nfac.results import write_parquet
+from nfac.engine.population import PopulationRun
+from nfac.store.results import write_parquet
 
 # variant -> overrides on top of preset=original: each flips one switch to this platform's
 # default behaviour (or, for lecun, to the other choice)

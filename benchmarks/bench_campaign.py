@@ -40,7 +40,7 @@ from omegaconf import OmegaConf
 
 from nfac.campaign import Campaign, define, run_campaign
 from nfac.config import from_dict
-from nfac.loop import PopulationRun
+from nfac.engine.population import PopulationRun
 from nfac.workers import limit_threads
 
 MAX_STEPS = 500
@@ -132,7 +132,7 @@ def campaign_once(checkout: Path, out: str, seeds: int, episodes: list[int], wor
             f"campaign.episodes.cartpole={episodes[1]}",
         ]
     code = (
-        "import sys, nfac.loop, conf; assert nfac.loop.__file__.startswith(sys.argv[1]); "
+        "import sys, nfac.config, conf; assert nfac.config.__file__.startswith(sys.argv[1]); "
         "assert conf.__file__.startswith(sys.argv[1]); "
         "sys.argv = ['nfac-campaign'] + sys.argv[2:]; from nfac.campaign import main; main()"
     )

@@ -39,10 +39,10 @@ from omegaconf import OmegaConf
 
 from nfac.campaign import define
 from nfac.config import from_dict
-from nfac.loop import PopulationRun
+from nfac.engine.population import PopulationRun
 
 try:
-    from nfac.kernel import warm_up
+    from nfac.engine.kernel import warm_up
 except ImportError:  # an engine without the compiled kernel (e.g. an older checkout)
 
     def warm_up() -> None:

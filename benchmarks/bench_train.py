@@ -21,11 +21,11 @@ import time
 import numpy as np
 import torch
 
-from nfac import kernel
 from nfac.config import compose
-from nfac.fit import Fitting
-from nfac.loop import PopulationRun
-from nfac.nets import MLP
+from nfac.engine import kernel
+from nfac.engine.fit import Fitting
+from nfac.engine.nets import MLP
+from nfac.engine.population import PopulationRun
 
 
 def throughput(

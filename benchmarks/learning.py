@@ -15,10 +15,10 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from nfac import checkpoint as checkpoints
-from nfac.cli import compose_train
-from nfac.loop import PopulationRun
-from nfac.results import atomic_write, manifest, write_json, write_parquet
+from nfac.cli.train import compose_train
+from nfac.engine.population import PopulationRun
+from nfac.store import checkpoint as checkpoints
+from nfac.store.results import atomic_write, manifest, write_json, write_parquet
 
 CHECKPOINTS = (50, 100, 200, 300)
 

@@ -15,7 +15,7 @@ import argparse
 import numpy as np
 
 from nfac.config import AgentConfig, EnvConfig, TrainConfig
-from nfac.loop import PopulationRun
+from nfac.engine.population import PopulationRun
 
 PAPER = {"acrobot": "median below 500 at ~660, ~1e-3 goals/episode", "cartpole": "median ~60"}
 

@@ -39,8 +39,10 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm.contrib.logging import logging_redirect_tqdm
 
 from nfac import campaign_changes as changes
-from nfac import checks, completion
-from nfac.cli import fail, preflight
+from nfac import checks
+from nfac.cli import completion
+from nfac.cli.errors import fail
+from nfac.cli.preflight import preflight
 from nfac.config import (
     AGENTS,
     PRESETS,
@@ -51,7 +53,7 @@ from nfac.config import (
     from_dict,
 )
 from nfac.progress import Progress
-from nfac.results import config_hash, manifest, provenance, write_json
+from nfac.store.results import config_hash, manifest, provenance, write_json
 from nfac.tuned import apply_tuned
 from nfac.workers import Chunk, ChunkResult, chunk_problem, paths, run_chunk, seed_text
 
@@ -395,7 +397,7 @@ def run_campaign(
     if any(run["agent"]["name"] == "nfac" for run in campaign.runs.values()):
         # the fit kernel compiled once here, into numba's on-disk cache, so that local workers
         # load it in a second instead of each compiling it (and missing progress notes)
-        from nfac.kernel import warm_up
+        from nfac.engine.kernel import warm_up
 
         warm_up()
     started = time.perf_counter()

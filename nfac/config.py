@@ -218,20 +218,9 @@ def from_dict(values: dict[str, Any]) -> TrainConfig:
 def compose_plain(overrides: list[str]) -> dict[str, Any]:
     """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
     syntax), as plain data, with a ``tuned=<file>`` merged in."""
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_module
-    from hydra.core.global_hydra import GlobalHydra
-    from omegaconf import OmegaConf
+    from nfac.cli.compose import compose_plain as compose_conf  # Hydra stays in nfac.cli
 
-    from nfac.tuned import agent_overrides, apply_tuned
-
-    if GlobalHydra.instance().is_initialized():  # inside a Hydra app: its search path holds conf/
-        cfg = hydra_compose("train", overrides=list(overrides))
-    else:
-        with initialize_config_module("conf", version_base="1.3"):
-            cfg = hydra_compose("train", overrides=list(overrides))
-    plain, _ = apply_tuned(OmegaConf.to_container(cfg, resolve=True), agent_overrides(overrides))
-    return plain
+    return compose_conf(list(overrides))
 
 
 def compose(agent: str, world: str, *overrides: str) -> TrainConfig:

@@ -53,7 +53,7 @@ from optuna.trial import TrialState
 
 from envs.tasks import MAX_STEPS, TASKS
 from nfac.config import ConfigError, TrainConfig, from_dict
-from nfac.loop import PopulationRun
+from nfac.engine.population import PopulationRun
 from nfac.progress import Progress as Bar
 from nfac.search_space import SearchSpace, load_space
 
@@ -653,7 +653,7 @@ def _main(cfg) -> None:  # the Hydra task
     from hydra.core.hydra_config import HydraConfig
     from omegaconf import OmegaConf
 
-    from nfac.cli import fail
+    from nfac.cli.errors import fail
 
     prog = "nfac-tune"
     try:
@@ -697,10 +697,10 @@ def main() -> None:
     storage=journal|postgresql://...]``; rerun the same command to resume."""
     import hydra
 
-    from nfac.cli import preflight
+    from nfac.cli.preflight import preflight
 
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
-    from nfac import completion
+    from nfac.cli import completion
 
     try:
         preflight("nfac-tune", "tune", "out", _check_command)

@@ -21,7 +21,7 @@ import yaml
 from optuna.trial import FrozenTrial, TrialState
 
 from nfac.config import AgentConfig, TrainConfig
-from nfac.results import atomic_write, provenance, write_json
+from nfac.store.results import atomic_write, provenance, write_json
 from nfac.tune import (
     OBJECTIVE,
     VOID,

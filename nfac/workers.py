@@ -2,10 +2,10 @@
 
 A job is self-contained so that any joblib backend can run it (loky processes that are reused,
 Dask workers on other machines): it builds its ``PopulationRun`` from the chunk's own config and
-seeds (every RNG stream comes from the seeds, none from global state), checkpoints the run every
-``checkpoint_every`` episodes (``nfac.checkpoint``: arrays and JSON, never a pickle), writes the
-chunk's Parquet with its config hash and seeds in the file's metadata, and only then drops the
-checkpoint. Files go straight to the campaign directory, which the workers must share.
+seeds (every RNG stream comes from the seeds, none from global state), checkpoints the run
+every ``checkpoint_every`` episodes (``nfac.store.checkpoint``: arrays and JSON, never a pickle),
+writes the chunk's Parquet with its config hash and seeds in the file's metadata, and only then
+drops the checkpoint. Files go straight to the campaign directory, which the workers must share.
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from nfac import checkpoint
 from nfac.config import from_dict
-from nfac.loop import PopulationRun
-from nfac.results import atomic_write, config_hash, write_json
+from nfac.engine.population import PopulationRun
+from nfac.store import checkpoint
+from nfac.store.results import atomic_write, config_hash, write_json
 
 META = b"nfac.chunk"  # the Parquet metadata key of a chunk's config hash and seeds
 PROGRESS_EVERY = 2.0  # seconds between progress notes: cheap, and enough for a live bar

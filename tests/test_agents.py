@@ -3,9 +3,9 @@
 import numpy as np
 import torch
 
-from nfac.agents import CACLA, NFAC
 from nfac.config import AgentConfig
-from nfac.explore import explorer
+from nfac.engine.agents import CACLA, NFAC
+from nfac.engine.explore import explorer
 
 GAMMA = 0.9
 C = 0.5  # the critic is the constant V = C

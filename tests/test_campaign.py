@@ -18,10 +18,10 @@ from analysis.load import load_store
 from nfac import workers
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
 from nfac.config import AgentConfig, EnvConfig, TrainConfig, from_dict
-from nfac.loop import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, PopulationRun
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
-TRAIN = [sys.executable, "-c", "from nfac.cli import train; train()"]
+TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
 SMALL_NFAC = dict(actor_epochs=100, critic_epochs=100, fitted_iterations=3)
 # the quick campaign's own overrides replaced by small NFAC caps
 NFAC_CAPS = [

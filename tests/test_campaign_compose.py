@@ -11,7 +11,7 @@ import pytest
 from nfac.campaign import Campaign, CampaignError, run_campaign
 from nfac.campaign_changes import explain, growth
 from nfac.config import AgentConfig, EnvConfig, TrainConfig
-from nfac.loop import COLUMNS
+from nfac.engine.population import COLUMNS
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
 TINY = [

@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nfac import checkpoint
-from nfac.checkpoint import CheckpointError
 from nfac.config import AgentConfig, EnvConfig, TrainConfig
-from nfac.loop import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.store import checkpoint
+from nfac.store.checkpoint import CheckpointError
 
 SMALL_NFAC = dict(actor_epochs=60, critic_epochs=60, fitted_iterations=3)
 

@@ -9,7 +9,7 @@ import pytest
 
 from nfac.config import ConfigError, from_dict
 
-TRAIN = [sys.executable, "-c", "from nfac.cli import train; train()"]
+TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
 
 
 def nfac_train(*args, cwd):

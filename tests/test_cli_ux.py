@@ -6,12 +6,12 @@ import sys
 
 import pytest
 
-from nfac.completion import run as run_completing
-from nfac.policy import load
+from nfac.cli.completion import run as run_completing
 from nfac.progress import Progress
+from nfac.store.policy import load
 
 COMMANDS = {
-    "nfac-train": "from nfac.cli import train; train()",
+    "nfac-train": "from nfac.cli.train import main; main()",
     "nfac-tune": "from nfac.tune import main; main()",
     "nfac-campaign": "from nfac.campaign import main; main()",
 }

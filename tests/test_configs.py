@@ -10,7 +10,7 @@ import yaml
 
 from nfac.config import AGENTS, PRESETS, WORLDS, compose, from_dict
 
-TRAIN = [sys.executable, "-c", "from nfac.cli import train; train()"]
+TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
 
 
 @pytest.mark.parametrize("preset", PRESETS)

@@ -23,13 +23,14 @@ import pandas as pd
 import pytest
 
 from nfac import campaign as campaign_module
-from nfac import cli, tune
+from nfac import tune
 from nfac.campaign import Campaign, define, run_campaign
+from nfac.cli import train as cli
 from nfac.config import AgentConfig, ConfigError, EnvConfig, TrainConfig
-from nfac.results import umask, write_json
+from nfac.store.results import umask, write_json
 from nfac.workers import chunk_problem, paths
 
-MAINS = {"nfac-train": cli.train, "nfac-campaign": campaign_module.main, "nfac-tune": tune.main}
+MAINS = {"nfac-train": cli.main, "nfac-campaign": campaign_module.main, "nfac-tune": tune.main}
 TINY_CAMPAIGN = [
     "campaign.agents=[random]",
     "campaign.worlds=[cartpole]",
@@ -288,7 +289,7 @@ def test_the_full_traceback_on_request(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("HYDRA_FULL_ERROR", "1")
     monkeypatch.setattr(sys, "argv", ["nfac-train", "agent.sigma=inf", f"hydra.run.dir={tmp_path}"])
     with pytest.raises(ConfigError, match="agent.sigma=inf"):
-        cli.train()
+        cli.main()
 
 
 @pytest.mark.parametrize("damage", ["missing", "damaged"])
@@ -318,7 +319,7 @@ def test_ctrl_c_in_nfac_train_is_one_line_and_leaves_no_run_directory(tmp_path):
         [
             sys.executable,
             "-c",
-            "from nfac.cli import train; train()",
+            "from nfac.cli.train import main; main()",
             "env=cartpole",
             "population=2",
             "episodes=100000",

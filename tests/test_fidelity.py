@@ -9,14 +9,14 @@ import pytest
 import torch
 
 from envs.batched import Step
-from nfac.agents.nfac import NFAC
 from nfac.config import AgentConfig, EnvConfig, TrainConfig, compose
-from nfac.explore import explorer
-from nfac.fit import Fitting
-from nfac.inputs import Inputs
-from nfac.loop import COLUMNS, PopulationRun
-from nfac.nets import MLP
-from nfac.rprop import RpropState, fann_irprop_minus
+from nfac.engine.agents.nfac import NFAC
+from nfac.engine.explore import explorer
+from nfac.engine.fit import Fitting
+from nfac.engine.inputs import Inputs
+from nfac.engine.nets import MLP
+from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.engine.rprop import RpropState, fann_irprop_minus
 
 
 def run_config(world="acrobot", agent="nfac", seed=0, population=1, episodes=2, **kw):

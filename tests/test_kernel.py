@@ -10,12 +10,12 @@ import pandas as pd
 import pytest
 import torch
 
-from nfac import fit as fit_module
 from nfac.config import compose
-from nfac.fit import Fitting, outputs, resolve_backend
-from nfac.kernel import AVAILABLE
-from nfac.loop import COLUMNS, PopulationRun
-from nfac.nets import MLP
+from nfac.engine import fit as fit_module
+from nfac.engine.fit import Fitting, outputs, resolve_backend
+from nfac.engine.kernel import AVAILABLE
+from nfac.engine.nets import MLP
+from nfac.engine.population import COLUMNS, PopulationRun
 
 needs_numba = pytest.mark.skipif(not AVAILABLE, reason="numba is not installed")
 

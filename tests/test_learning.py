@@ -7,8 +7,8 @@ at the budgets where ``benchmarks/learning.py`` measured it (16 seeds).
 import numpy as np
 import pytest
 
-from nfac.cli import compose_train
-from nfac.loop import PopulationRun
+from nfac.cli.train import compose_train
+from nfac.engine.population import PopulationRun
 
 pytestmark = pytest.mark.slow
 

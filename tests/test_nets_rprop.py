@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import torch
 
-from nfac.nets import MLP
-from nfac.rprop import RpropState, irprop_minus
+from nfac.engine.nets import MLP
+from nfac.engine.rprop import RpropState, irprop_minus
 
 
 @pytest.mark.parametrize("squash", [True, False])

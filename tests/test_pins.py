@@ -11,13 +11,13 @@ from analysis.figures import figure2
 from analysis.load import check_frame
 from analysis.synthetic import first_success_steps, run_frame
 from envs import MAX_STEPS, BatchedWorlds
-from nfac.agents import CACLA, NFAC
 from nfac.config import AgentConfig, EnvConfig, TrainConfig
-from nfac.explore import explorer
-from nfac.fit import SATURATION, Fitting, error_signal
-from nfac.loop import PopulationRun
-from nfac.nets import MLP
-from nfac.rprop import STEP_INIT
+from nfac.engine.agents import CACLA, NFAC
+from nfac.engine.explore import explorer
+from nfac.engine.fit import SATURATION, Fitting, error_signal
+from nfac.engine.nets import MLP
+from nfac.engine.population import PopulationRun
+from nfac.engine.rprop import STEP_INIT
 
 GAMMA, C = 0.9, 0.5
 

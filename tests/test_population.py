@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from nfac.config import AgentConfig, EnvConfig, TrainConfig
-from nfac.loop import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, PopulationRun
 
 EXPLORATION = {"acrobot": "epsilon_greedy", "cartpole": "gaussian"}
 # small caps keep the tests fast; tolerances chosen so fits stop early at different epochs

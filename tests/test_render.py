@@ -8,10 +8,10 @@ from gymnasium.wrappers import RecordVideo
 from PIL import Image
 
 import envs  # noqa: F401  (registers the Gymnasium ids)
-from nfac.cli import compose_train
-from nfac.loop import PopulationRun
-from nfac.policy import FILE, PolicyError, load, save
-from nfac.video import main as nfac_video
+from nfac.cli.train import compose_train
+from nfac.cli.video import main as nfac_video
+from nfac.engine.population import PopulationRun
+from nfac.store.policy import FILE, PolicyError, load, save
 
 IDS = ["nfac/Acrobot-v0", "nfac/Cartpole-v0"]
 

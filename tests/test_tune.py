@@ -19,7 +19,7 @@ from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
 from optuna.trial import TrialState
 
-from nfac.cli import compose_train
+from nfac.cli.train import compose_train
 from nfac.search_space import SpaceError, load_space, parse_space
 from nfac.tune import (
     VOID,

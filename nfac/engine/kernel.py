@@ -2,7 +2,7 @@
 
 Per agent, every epoch is one pass over that agent's own samples (its dataset is a few KB and
 stays in cache) that computes the forward pass, the error, the gradient and then the Rprop
-update, with the same rules and switches as the torch path (``nfac.fit``): ``irprop-`` and
+update, with the same rules and switches as the torch path (``nfac.engine.fit``): ``irprop-`` and
 ``fann``, the squared and tanh error functions, FANN's convergence bookkeeping,
 ``clip_derivative`` and LeCun units. Agents are independent, so a call over several agents
 splits them across threads (``threads``), each agent computed by one thread from start to end.
@@ -252,7 +252,7 @@ if AVAILABLE:
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _rprop(theta, grad, step, prev, fann):
         """One Rprop step on every weight, written with selects (no branches) so it vectorises:
-        FANN's variant (``fann``) or iRprop-, exactly as ``nfac.rprop`` states them."""
+        FANN's variant (``fann``) or iRprop-, exactly as ``nfac.engine.rprop`` states them."""
         d = theta.shape[0]
         if fann:
             for m in range(d):
@@ -369,8 +369,8 @@ def warm_up() -> None:
         return
     import torch
 
-    from nfac.fit import Fitting
-    from nfac.nets import MLP
+    from nfac.engine.fit import Fitting
+    from nfac.engine.nets import MLP
 
     net = MLP(4, 3, 1, squash_output=True)
     f = Fitting(net, 1, 4, 0.0, 2, backend="numba")

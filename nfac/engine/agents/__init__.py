@@ -1,8 +1,8 @@
 """The agents, each batched over a population and readable in one file."""
 
-from nfac.agents.cacla import CACLA
-from nfac.agents.nfac import NFAC
-from nfac.agents.random import Random
+from nfac.engine.agents.cacla import CACLA
+from nfac.engine.agents.nfac import NFAC
+from nfac.engine.agents.random import Random
 
 AGENTS = {"nfac": NFAC, "cacla": CACLA, "random": Random}
 

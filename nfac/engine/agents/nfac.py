@@ -20,11 +20,11 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from nfac.agents.common import Updates, networks, rows, stacked_init
-from nfac.buffer import EpisodeBuffer
 from nfac.config import AgentConfig
-from nfac.explore import Streams
-from nfac.fit import NONE, Fitting, outputs
+from nfac.engine.agents.common import Updates, networks, rows, stacked_init
+from nfac.engine.buffer import EpisodeBuffer
+from nfac.engine.explore import Streams
+from nfac.engine.fit import NONE, Fitting, outputs
 
 CRITIC_RESTART_SCALE = 0.025  # "from scratch": critic weights uniform in [-0.025, 0.025]
 PATIENCE = 10  # critic_selection=best: stop after more than this many non-improving iterations

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from nfac.nets import MLP
+from nfac.engine.nets import MLP
 
 INIT_SCALE = 0.1  # weights uniform in [-0.1, 0.1] (the original code)
 

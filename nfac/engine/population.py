@@ -18,10 +18,10 @@ import pandas as pd
 import torch
 
 from envs import MAX_STEPS, BatchedWorlds
-from nfac.agents import AGENTS
 from nfac.config import TrainConfig
-from nfac.explore import explorer
-from nfac.inputs import Inputs
+from nfac.engine.agents import AGENTS
+from nfac.engine.explore import explorer
+from nfac.engine.inputs import Inputs
 
 COLUMNS = [
     "agent",

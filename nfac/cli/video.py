@@ -129,7 +129,7 @@ def main(argv: list[str] | None = None) -> None:
         os.environ["MUJOCO_GL"] = "egl"  # before mujoco is imported: headless by default
 
     from envs.tasks import TASKS
-    from nfac.policy import PolicyError, load
+    from nfac.store.policy import PolicyError, load
 
     try:
         policy = load(args.run)

@@ -27,7 +27,7 @@ import numpy as np
 import torch
 
 from nfac.config import TrainConfig
-from nfac.loop import PopulationRun
+from nfac.engine.population import PopulationRun
 
 FORMAT = 1
 TREE = "__tree__"  # the JSON part, stored as bytes among the arrays

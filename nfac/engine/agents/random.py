@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from nfac.agents.common import Updates
 from nfac.config import AgentConfig
-from nfac.explore import Streams
+from nfac.engine.agents.common import Updates
+from nfac.engine.explore import Streams
 
 
 class Random:

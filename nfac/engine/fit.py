@@ -17,11 +17,11 @@ cache is split into chunks (about ``CHUNK_ELEMENTS`` hidden activations each): p
 epoch is bound by memory traffic, not arithmetic.
 
 Two paths compute the same fits. ``torch`` (above) runs one epoch per call, batched over agents.
-``numba`` (``nfac.kernel``) runs each fitting agent's whole fit, every epoch, in one compiled
+``numba`` (``nfac.engine.kernel``) runs each fitting agent's whole fit, every epoch, in one compiled
 call, agent by agent (and across threads): one call of ``epoch`` then ends every fit. The
 bookkeeping (epochs, MSE, calm count, Rprop state) is the same and lives in the same arrays, so a
 run can switch paths between calls (``Fitting.epoch(backend=...)``). ``auto`` is ``numba`` where
-it imports and compiles, else ``torch``. ``nfac.kernel`` says what holds numerically.
+it imports and compiles, else ``torch``. ``nfac.engine.kernel`` says what holds numerically.
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ import warnings
 import numpy as np
 import torch
 
-from nfac import kernel
-from nfac.nets import MLP
-from nfac.rprop import RULES, RpropState
+from nfac.engine import kernel
+from nfac.engine.nets import MLP
+from nfac.engine.rprop import RULES, RpropState
 
 SATURATION = 17.0  # FANN's value for the tanh error of a saturated difference
 NONE = np.zeros(0, dtype=np.int64)

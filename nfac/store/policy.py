@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from nfac.nets import MLP
-from nfac.results import atomic_write
+from nfac.engine.nets import MLP
+from nfac.store.results import atomic_write
 
 FILE = "policy.npz"
 FORMAT = 1  # bumped when the fields change

@@ -16,9 +16,9 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from nfac.agents.common import Updates, networks, rows, stacked_init
 from nfac.config import AgentConfig
-from nfac.explore import Streams
+from nfac.engine.agents.common import Updates, networks, rows, stacked_init
+from nfac.engine.explore import Streams
 
 
 class CACLA:

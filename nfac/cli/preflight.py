@@ -1,0 +1,66 @@
+"""Compose and check a command's config once, before Hydra runs: bad input is a one-line error,
+and Hydra creates no directory for a run that will not happen."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from hydra import compose, initialize_config_module
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import OmegaConf
+
+from nfac import checks
+from nfac.cli.errors import fail
+from nfac.config import ConfigError
+
+
+def _sweeps(args: list[str]) -> bool:
+    """Whether the overrides ask for a sweep (``a=1,2``, ``range(...)``); a list value such as
+    ``campaign.agents=[nfac,cacla]`` is not one."""
+    try:
+        return any(o.is_sweep_override() for o in OverridesParser.create().parse_overrides(args))
+    except Exception:  # bad syntax: composing reports it in one line
+        return False
+
+
+def _hydra_message(e: Exception) -> str:
+    """Hydra's error (unknown option, bad override syntax, ...) in one line."""
+    text = str(e).split("Config search path")[0]
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()] or [type(e).__name__]
+    head, *rest = lines
+    if rest and rest[0].startswith("Available options"):
+        return f"{head}: choose one of {', '.join(rest[1:])}"
+    return " ".join(lines)
+
+
+def preflight(
+    prog: str,
+    config_name: str,
+    out_setting: str = "hydra.run.dir",
+    check: Callable[[dict, list[str], Path], None] | None = None,
+) -> None:
+    """Refuse, in one line, an unknown option or bad override, an output directory that is a file
+    or cannot be written (``out_setting`` names it), and whatever ``check(plain_config,
+    overrides, run_dir)`` refuses (``ConfigError``). Sweeps and Hydra's own flags are left to
+    Hydra."""
+    args = sys.argv[1:]
+    if any(a.startswith("-") for a in args) or _sweeps(args):
+        return
+    try:
+        with initialize_config_module("conf", version_base="1.3"):
+            cfg = compose(config_name, overrides=args, return_hydra_config=True)
+            run_dir = OmegaConf.select(cfg, "hydra.run.dir")
+            OmegaConf.set_struct(cfg, False)
+            cfg.pop("hydra")
+            plain = OmegaConf.to_container(cfg, resolve=True)
+    except Exception as e:
+        fail(prog, _hydra_message(e))
+    try:
+        checks.writable_dir(run_dir, out_setting)
+        if check is not None:
+            with initialize_config_module("conf", version_base="1.3"):
+                check(plain, args, Path(run_dir))
+    except ConfigError as e:
+        fail(prog, str(e))

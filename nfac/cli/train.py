@@ -1,0 +1,106 @@
+"""``nfac-train``: one population run, composed by Hydra from ``conf/train.yaml``."""
+
+from __future__ import annotations
+
+import logging
+import shutil
+from pathlib import Path
+
+import hydra
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from nfac import checks
+from nfac.cli import completion
+from nfac.cli.errors import user_errors
+from nfac.cli.preflight import preflight
+from nfac.config import ConfigError, TrainConfig, compose_plain, from_dict
+from nfac.engine.population import PopulationRun
+from nfac.progress import Progress
+from nfac.store import policy
+from nfac.store.results import manifest, write_json, write_parquet
+from nfac.tuned import agent_overrides, apply_tuned
+
+PROG = "nfac-train"
+RESULTS = ("results.parquet", "manifest.json")
+NOTHING_KEPT = "nothing was written"
+
+log = logging.getLogger("nfac.train")
+
+
+def check_train(plain: dict, overrides: list[str]) -> tuple[TrainConfig, dict, dict | None]:
+    """A run's validated config, its plain form (tuned file merged in) and the tuned file's
+    record; refuses what cannot run (bad values, a population that cannot fit, broken worlds)."""
+    plain, tuned = apply_tuned(plain, agent_overrides(overrides))
+    cfg = from_dict(plain)
+    checks.train_fits(cfg)
+    checks.worlds_load()
+    return cfg, plain, tuned
+
+
+def compose_train(overrides: list[str]) -> tuple[TrainConfig, dict]:
+    """A run's config composed as ``nfac-train`` composes it, and its plain form:
+    ``compose_train(["env=cartpole", "preset=original"])`` (see ``nfac.config.compose``)."""
+    plain = compose_plain(overrides)
+    return from_dict(plain), plain
+
+
+def run_population(cfg: TrainConfig, out: Path, plain: dict, tuned: dict | None = None) -> None:
+    """Train, then write ``results.parquet`` and ``manifest.json`` in ``out``."""
+    n = cfg.population
+    run = PopulationRun(cfg)
+    bar = Progress(n * cfg.episodes, f"{cfg.agent.name} on {cfg.env.name}, {n} seeds", cfg.progress)
+
+    def progress(done: int, at_goal: int) -> None:
+        bar.note(f"at goal {at_goal}/{n}")
+        bar.update(done)
+
+    with bar:
+        df = run.run(progress)
+    write_parquet(df, out / "results.parquet")
+    write_json({**manifest(plain, cfg.seeds), "tuned": tuned}, out / "manifest.json")
+    policy.save(out / policy.FILE, run.agent, cfg, run.seeds)  # for nfac-video
+    last = df[df.episode == df.groupby("seed").episode.transform("max")]
+    q = np.percentile(last.best, [25, 50, 75])
+    log.info(  # logged, so that the run's own log file (nfac-train.log) holds it
+        f"{cfg.agent.name} on {cfg.env.name}: best-so-far after {cfg.episodes} episodes, "
+        f"quartiles {q[0]:g} / {q[1]:g} / {q[2]:g} over {n} seeds; "
+        f"{int(last.diverged.sum())} diverged; results in {out}"
+    )
+
+
+def _refuse_used(run_dir: Path) -> None:
+    if any((run_dir / name).exists() for name in RESULTS):  # never replace another run's results
+        raise ConfigError(f"{run_dir} holds another run's results: choose another hydra.run.dir")
+
+
+@hydra.main(version_base="1.3", config_path="pkg://conf", config_name="train")
+def _train(cfg: DictConfig) -> None:
+    out = Path(HydraConfig.get().runtime.output_dir)
+    kept = f"{NOTHING_KEPT} (the run directory is removed)"
+    with user_errors(PROG, (ConfigError,), kept, cleanup=lambda: _discard(out)):
+        _refuse_used(out)
+        train_cfg, plain, tuned = check_train(
+            OmegaConf.to_container(cfg, resolve=True), list(HydraConfig.get().overrides.task)
+        )
+        run_population(train_cfg, out, plain, tuned)
+
+
+def _discard(out: Path) -> None:
+    """Remove a run directory that holds nothing but Hydra's record and log: a run that did not
+    happen leaves no directory behind."""
+    if out.is_dir() and all(p.name == ".hydra" or p.suffix == ".log" for p in out.iterdir()):
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def _check_new_run(plain: dict, args: list[str], run_dir: Path) -> None:
+    _refuse_used(run_dir)
+    check_train(plain, args)
+
+
+def main() -> None:
+    """``nfac-train env=acrobot agent=nfac seed=0 population=16 episodes=300``"""
+    with user_errors(PROG, (), NOTHING_KEPT):  # Ctrl-C before the run (checks, Hydra setting up)
+        preflight(PROG, "train", check=_check_new_run)
+        completion.run(_train)
