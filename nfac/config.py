@@ -8,8 +8,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import typing
 from dataclasses import dataclass, field
-from typing import Any
+from pathlib import Path
+from types import UnionType
+from typing import Any, Union
 
 AGENTS = ("nfac", "cacla", "random")
 WORLDS = ("acrobot", "cartpole")
@@ -21,9 +24,15 @@ class ConfigError(ValueError):
     """An invalid configuration value; the message is one line, fit for a user."""
 
 
-def _check(ok: bool, name: str, value: Any, allowed: str) -> None:
+def require(
+    ok: bool, name: str, value: Any, allowed: str, error: type[ConfigError] = ConfigError
+) -> None:
+    """Raise ``error`` (one line: ``invalid name=value: must be allowed``) unless ``ok``."""
     if not ok:
-        raise ConfigError(f"invalid {name}={value!r}: must be {allowed}")
+        raise error(f"invalid {name}={value!r}: must be {allowed}")
+
+
+_check = require
 
 
 @dataclass
@@ -175,44 +184,63 @@ def _check_bounds(cfg: TrainConfig) -> None:
     _check(last < SEED_LIMIT, "seed", cfg.seed, allowed)
 
 
-def _build(cls: type, values: dict[str, Any], prefix: str):
-    names = {f.name: f for f in dataclasses.fields(cls)}
+_KINDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
+
+
+def _fits(value: Any, kind: Any) -> bool:
+    if kind is Any:
+        return True
+    if kind is type(None):
+        return value is None
+    if kind is bool:
+        return isinstance(value, bool)
+    if kind is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if kind is float:
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if kind is Path:
+        return isinstance(value, str | Path)
+    origin = typing.get_origin(kind) or kind
+    return isinstance(value, origin)
+
+
+def to_config(
+    cls: type,
+    values: dict[str, Any],
+    prefix: str = "",
+    error: type[ConfigError] = ConfigError,
+    **given: Any,
+) -> Any:
+    """``cls(**values, **given)``, every value checked against its field's type hint first (nested
+    dataclasses from nested dicts): an unknown key or a value of the wrong type raises ``error``
+    with one line naming the setting, e.g. ``invalid agent.gamma='a': must be a number``.
+    (Range checks stay in each class's ``validate``: they are domain knowledge.)"""
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls) if f.name not in given]
     unknown = sorted(set(values) - set(names))
     if unknown:
-        raise ConfigError(
-            f"unknown setting {prefix}{unknown[0]}; known: {', '.join(sorted(names))}"
-        )
-    kwargs = {}
+        raise error(f"unknown setting {prefix}{unknown[0]}; known: {', '.join(sorted(names))}")
+    kwargs = dict(given)
     for key, value in values.items():
-        default = getattr(cls(), key)
-        if dataclasses.is_dataclass(default):
-            value = _build(type(default), dict(value), f"{prefix}{key}.")
-        elif isinstance(default, bool):
-            _check(isinstance(value, bool), prefix + key, value, "true or false")
-        elif isinstance(default, int):
-            _check(
-                isinstance(value, int) and not isinstance(value, bool),
-                prefix + key,
-                value,
-                "an integer",
+        hint = hints[key]
+        if dataclasses.is_dataclass(hint):
+            _check(isinstance(value, dict | None), prefix + key, value, "a mapping", error)
+            kwargs[key] = to_config(hint, dict(value or {}), f"{prefix}{key}.", error)
+            continue
+        kinds = typing.get_args(hint) if typing.get_origin(hint) in (Union, UnionType) else (hint,)
+        if not any(_fits(value, k) for k in kinds):
+            words = " or ".join(
+                _KINDS.get(k, "null" if k is type(None) else getattr(k, "__name__", str(k)))
+                for k in kinds
             )
-        elif isinstance(default, float):
-            _check(
-                isinstance(value, int | float) and not isinstance(value, bool),
-                prefix + key,
-                value,
-                "a number",
-            )
-            value = float(value)
-        elif isinstance(default, str):
-            _check(isinstance(value, str), prefix + key, value, "a string")
-        kwargs[key] = value
+            _check(False, prefix + key, value, words, error)
+        kwargs[key] = float(value) if float in kinds and isinstance(value, int) else value
     return cls(**kwargs)
 
 
 def from_dict(values: dict[str, Any]) -> TrainConfig:
     """A validated ``TrainConfig`` from plain nested dicts (e.g. a resolved Hydra config)."""
-    return _build(TrainConfig, dict(values), "").validate()
+    return to_config(TrainConfig, dict(values)).validate()
 
 
 def compose_plain(overrides: list[str]) -> dict[str, Any]:
