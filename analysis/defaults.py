@@ -1,11 +1,11 @@
 """What a run's config changed from the platform's defaults, for a short provenance table.
 
 A manifest records every resolved setting (about 170 per campaign). A reader wants the few that
-differ from what ``conf/agent/<agent>.yaml`` and ``conf/env/<world>.yaml`` say, and where each
-came from: the per-world defaults (``conf/per_world/``), a preset (``conf/preset_agent/``), a
-tuned file (``conf/tuned/``), or an override (command line or campaign definition). Only the
-keys the agent's own defaults file lists are compared, so an agent is not shown the settings of
-another.
+differ from the defaults (the config classes of ``nfac/config.py``, the one place defaults are
+written), and where each came from: the per-world defaults (``conf/per_world/``), a preset
+(``conf/preset_agent/``), a tuned file (``conf/tuned/``), or an override (command line or
+campaign definition). Only the agent's own settings are compared, so an agent is not shown the
+settings of another.
 """
 
 from __future__ import annotations
@@ -25,6 +25,17 @@ def _conf(*parts: str) -> dict[str, Any]:
     if not node.is_file():
         return {}
     return yaml.safe_load(node.read_text()) or {}
+
+
+def _defaults(agent: str | None, world: str | None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The agent's and the world's settings with their defaults (empty for unknown ones)."""
+    import dataclasses
+
+    from nfac.config import AGENT_CONFIGS, WORLDS, EnvConfig  # the settings, not the engine
+
+    cls = AGENT_CONFIGS.get(agent)
+    env = dataclasses.asdict(EnvConfig(world)) if world in WORLDS else {}
+    return (dataclasses.asdict(cls()) if cls else {}), env
 
 
 def runs_of(config: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -52,9 +63,10 @@ def differences(config: dict[str, Any]) -> pd.DataFrame:
             **_conf("preset_agent", preset, f"{a}.yaml"),
             **_conf("preset_agent", preset, f"{a}-{w}.yaml"),
         }
+        agent_defaults, env_defaults = _defaults(a, w)
         for group, values, defaults in (
-            ("agent", agent, _conf("agent", f"{a}.yaml")),
-            ("env", env, _conf("env", f"{w}.yaml")),
+            ("agent", agent, agent_defaults),
+            ("env", env, env_defaults),
         ):
             for key, default in defaults.items():
                 if key == "name" or key not in values or values[key] == default:

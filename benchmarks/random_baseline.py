@@ -14,7 +14,7 @@ import argparse
 
 import numpy as np
 
-from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.config import EnvConfig, TrainConfig, agent_config
 from nfac.engine.population import PopulationRun
 
 PAPER = {"acrobot": "median below 500 at ~660, ~1e-3 goals/episode", "cartpole": "median ~60"}
@@ -23,7 +23,7 @@ PAPER = {"acrobot": "median below 500 at ~660, ~1e-3 goals/episode", "cartpole":
 def random_run(world: str, decision_each: int, seeds: int, episodes: int):
     cfg = TrainConfig(
         env=EnvConfig(world),
-        agent=AgentConfig("random", decision_each=decision_each),
+        agent=agent_config("random", decision_each=decision_each),
         seed=0,
         population=seeds,
         episodes=episodes,

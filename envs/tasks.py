@@ -39,6 +39,7 @@ class Acrobot:
     goal_height = 0.99
     warmup_steps = 0
     lower_is_better = True  # the measure is steps to reach the goal
+    exploration = "epsilon_greedy"  # the paper's exploration here
 
     def __init__(self, model: mujoco.MjModel):
         # link lengths from the compiled geometry (box half-lengths along z); by name, because
@@ -89,6 +90,7 @@ class Cartpole:
     name = "cartpole"
     warmup_steps = 5
     lower_is_better = False  # the measure is steps the pole stayed up
+    exploration = "gaussian"  # the paper's exploration here (truncated to [-1, 1])
     push_range = (2.5, 5.0)  # N, magnitude of the push during the first warm-up step
 
     def __init__(self, model: mujoco.MjModel):

@@ -104,7 +104,8 @@ def _size(n: float) -> str:
 def train_fits(cfg: TrainConfig, setting: str = "population") -> None:
     """``fits_in_memory`` for a run's config."""
     capacity = math.ceil(MAX_STEPS / cfg.agent.decision_each)
-    hidden = max(cfg.agent.actor_hidden, cfg.agent.critic_hidden)
+    a = cfg.agent  # the random agent has no networks
+    hidden = max(getattr(a, "actor_hidden", 0), getattr(a, "critic_hidden", 0))
     fits_in_memory(cfg.population, 4, capacity, hidden, setting)
 
 

@@ -12,10 +12,11 @@ import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import UnionType
-from typing import Any, Union
+from typing import Any, ClassVar, Union
 
-AGENTS = ("nfac", "cacla", "random")
-WORLDS = ("acrobot", "cartpole")
+from envs.tasks import TASKS
+
+WORLDS = tuple(TASKS)
 EXPLORATIONS = ("epsilon_greedy", "gaussian")
 PRESETS = ("default", "original")  # conf/preset/: today's behaviour, or the original code's
 
@@ -32,24 +33,25 @@ def require(
         raise error(f"invalid {name}={value!r}: must be {allowed}")
 
 
-_check = require
-
-
 @dataclass
 class EnvConfig:
-    """A world and how agents explore in it (the paper: epsilon-greedy on Acrobot, Gaussian on
-    Cartpole)."""
+    """A world and how agents explore in it; ``exploration`` defaults to the world's own (the
+    paper: epsilon-greedy on Acrobot, a truncated Gaussian on Cartpole)."""
 
     name: str = "acrobot"
     integrator: str = "euler"
-    exploration: str = "epsilon_greedy"
+    exploration: str = ""  # "": the world's (envs/tasks.py)
+
+    def __post_init__(self) -> None:
+        if not self.exploration and self.name in TASKS:
+            self.exploration = TASKS[self.name].exploration
 
     def validate(self) -> None:
-        _check(self.name in WORLDS, "env.name", self.name, f"one of {', '.join(WORLDS)}")
-        _check(
+        require(self.name in WORLDS, "env.name", self.name, f"one of {', '.join(WORLDS)}")
+        require(
             self.integrator in ("euler", "rk4"), "env.integrator", self.integrator, "euler or rk4"
         )
-        _check(
+        require(
             self.exploration in EXPLORATIONS,
             "env.exploration",
             self.exploration,
@@ -57,18 +59,78 @@ class EnvConfig:
         )
 
 
-@dataclass
-class AgentConfig:
-    """Meta-parameters of NFAC, CACLA and the random baseline (unused ones are ignored)."""
+def _one_of(cfg: Any, name: str, allowed: tuple[str, ...]) -> None:
+    value = getattr(cfg, name)
+    require(value in allowed, f"agent.{name}", value, f"one of {', '.join(allowed)}")
 
-    name: str = "nfac"
+
+def _counts(cfg: Any, *names: str) -> None:
+    for name in names:
+        value = getattr(cfg, name)
+        require(int(value) == value and value >= 1, f"agent.{name}", value, "an integer >= 1")
+
+
+@dataclass
+class RandomConfig:
+    """The random baseline: uniform actions held for ``decision_each`` physics steps."""
+
+    NAME: ClassVar[str] = "random"
+    name: str = NAME
+    decision_each: int = 1  # action repeat: the agent decides every k physics steps
+
+    # What the population loop asks of every agent; the random one learns nothing, so it sees
+    # the raw observation and its discount is never used (class constants, not settings).
+    gamma: ClassVar[float] = 1.0
+    discount: ClassVar[str] = "per_step"
+    epsilon: ClassVar[float] = 0.0
+    sigma: ClassVar[float] = 1.0
+    standard_score: ClassVar[bool] = False
+    time_input: ClassVar[bool] = False
+
+    def validate(self) -> None:
+        require(self.name == type(self).NAME, "agent.name", self.name, type(self).NAME)
+        require(self.decision_each >= 1, "agent.decision_each", self.decision_each, ">= 1")
+
+
+@dataclass
+class LearnerConfig:
+    """What NFAC and CACLA share: the discount, the networks, exploration and inputs."""
+
+    name: str
     gamma: float = 0.99
     decision_each: int = 1  # action repeat: the agent decides every k physics steps
     actor_hidden: int = 5  # the paper: 5 for both agents
     critic_hidden: int = 25
     epsilon: float = 0.05  # epsilon-greedy: probability of a uniform random action
     sigma: float = 0.3  # Gaussian exploration: standard deviation (truncated to [-1, 1])
-    # NFAC
+    # Fidelity switches (docs/fidelity.md): the defaults are this platform's behaviour;
+    # preset=original sets each one as the authors' code ran.
+    discount: str = "per_step"  # gamma^k over a k-step repeat; "per_decision": gamma (original)
+    clip_derivative: bool = False  # FANN: derivatives of tanh units at outputs clipped to +-0.98
+    lecun: bool = False  # hidden units sqrt(3) tanh(0.6585 x), N(0, sqrt(fan_in)/2) weights
+    standard_score: bool = False  # inputs z-scored online by each agent's running statistics
+    time_input: bool = False  # the fraction of the episode elapsed as an extra input
+
+    NAME: ClassVar[str] = ""
+
+    def validate(self) -> None:
+        require(self.name == type(self).NAME, "agent.name", self.name, type(self).NAME)
+        require(0 < self.gamma <= 1, "agent.gamma", self.gamma, "in (0, 1]")
+        require(self.decision_each >= 1, "agent.decision_each", self.decision_each, ">= 1")
+        _counts(self, "actor_hidden", "critic_hidden")
+        require(0 <= self.epsilon <= 1, "agent.epsilon", self.epsilon, "in [0, 1]")
+        require(self.sigma > 0, "agent.sigma", self.sigma, "> 0")
+        _one_of(self, "discount", ("per_step", "per_decision"))
+
+
+@dataclass
+class NfacConfig(LearnerConfig):
+    """Neural Fitted Actor-Critic: after each episode, an Rprop fit of the actor and fitted-V
+    iterations of the critic on the episode's transitions."""
+
+    NAME: ClassVar[str] = "nfac"
+    name: str = NAME
+
     actor_on_nonpositive: bool = True  # eq. 5: fit u where delta <= 0 (the original's switch)
     critic_from_scratch: bool = True  # re-initialise the critic before each fitted iteration
     fitted_iterations: int = 30  # cap on fitted V iterations per update
@@ -78,62 +140,61 @@ class AgentConfig:
     actor_epochs: int = 5000  # epoch caps of the original
     critic_epochs: int = 10000
     error_function: str = "squared"  # or "tanh", FANN's error function
-    # Fidelity switches (docs/fidelity.md): the defaults are this platform's behaviour;
-    # preset=original sets each one as the authors' code ran.
-    discount: str = "per_step"  # gamma^k over a k-step repeat; "per_decision": gamma (original)
     rprop: str = "irprop-"  # or "fann": +step on a sign change, step floor 1e-4, |w| <= 1500
     fann_convergence: bool = False  # tanh-output MSE on halved errors; MSE < tol from epoch 3
-    clip_derivative: bool = False  # FANN: derivatives of tanh units at outputs clipped to +-0.98
-    lecun: bool = False  # hidden units sqrt(3) tanh(0.6585 x), N(0, sqrt(fan_in)/2) weights
     persist_actor_rprop: bool = False  # the actor's Rprop state carried across episodes (FANN)
     critic_selection: str = "last"  # or "best": lowest-error iterate, <= 10 non-improving ones
     # engine (not what is learned): numba runs whole fits compiled, torch one batched epoch per
-    # call; auto = numba where it is installed and compiles (nfac/fit.py, nfac/kernel.py)
+    # call; auto = numba where it is installed and compiles (nfac/engine/fit.py, kernel.py)
     fit_backend: str = "auto"
-    # CACLA
-    alpha_actor: float = 0.01
-    alpha_critic: float = 0.01
-    variance: bool = False  # CACLA+Var
-    beta: float = 0.001
-    alpha_per_connection: bool = False  # the original: each rate divided by the net's weights
-    # inputs (both learning agents)
-    standard_score: bool = False  # inputs z-scored online by each agent's running statistics
-    time_input: bool = False  # the fraction of the episode elapsed as an extra input
 
     def validate(self) -> None:
-        _check(self.name in AGENTS, "agent.name", self.name, f"one of {', '.join(AGENTS)}")
-        _check(0 < self.gamma <= 1, "agent.gamma", self.gamma, "in (0, 1]")
-        _check(self.decision_each >= 1, "agent.decision_each", self.decision_each, ">= 1")
-        for name in (
-            "actor_hidden",
-            "critic_hidden",
-            "fitted_iterations",
-            "actor_epochs",
-            "critic_epochs",
-        ):
-            value = getattr(self, name)
-            _check(int(value) == value and value >= 1, f"agent.{name}", value, "an integer >= 1")
-        _check(0 <= self.epsilon <= 1, "agent.epsilon", self.epsilon, "in [0, 1]")
-        _check(self.sigma > 0, "agent.sigma", self.sigma, "> 0")
+        super().validate()
+        _counts(self, "fitted_iterations", "actor_epochs", "critic_epochs")
         for name in ("iteration_tolerance", "actor_tolerance", "critic_tolerance"):
-            _check(getattr(self, name) >= 0, f"agent.{name}", getattr(self, name), ">= 0")
-        _check(
+            require(getattr(self, name) >= 0, f"agent.{name}", getattr(self, name), ">= 0")
+        require(
             self.error_function in ("squared", "tanh"),
             "agent.error_function",
             self.error_function,
             "squared or tanh",
         )
-        for name, allowed in (
-            ("discount", ("per_step", "per_decision")),
-            ("rprop", ("irprop-", "fann")),
-            ("critic_selection", ("last", "best")),
-            ("fit_backend", ("auto", "numba", "torch")),
-        ):
-            value = getattr(self, name)
-            _check(value in allowed, f"agent.{name}", value, f"one of {', '.join(allowed)}")
+        _one_of(self, "rprop", ("irprop-", "fann"))
+        _one_of(self, "critic_selection", ("last", "best"))
+        _one_of(self, "fit_backend", ("auto", "numba", "torch"))
+
+
+@dataclass
+class CaclaConfig(LearnerConfig):
+    """CACLA (Van Hasselt & Wiering 2007): online, one SGD step per decision."""
+
+    NAME: ClassVar[str] = "cacla"
+    name: str = NAME
+
+    epsilon: float = 0.1
+    alpha_actor: float = 0.01
+    alpha_critic: float = 0.01
+    variance: bool = False  # CACLA+Var
+    beta: float = 0.001
+    alpha_per_connection: bool = False  # the original: each rate divided by the net's weights
+
+    def validate(self) -> None:
+        super().validate()
         for name in ("alpha_actor", "alpha_critic"):
-            _check(getattr(self, name) > 0, f"agent.{name}", getattr(self, name), "> 0")
-        _check(0 < self.beta <= 1, "agent.beta", self.beta, "in (0, 1]")
+            require(getattr(self, name) > 0, f"agent.{name}", getattr(self, name), "> 0")
+        require(0 < self.beta <= 1, "agent.beta", self.beta, "in (0, 1]")
+
+
+AGENT_CONFIGS: dict[str, type] = {"nfac": NfacConfig, "cacla": CaclaConfig, "random": RandomConfig}
+AGENTS = tuple(AGENT_CONFIGS)
+AgentConfig = NfacConfig | CaclaConfig | RandomConfig  # one agent's settings
+
+
+def agent_config(name: str, **values: Any) -> AgentConfig:
+    """The settings of agent ``name`` (its class defaults, then ``values``), e.g.
+    ``agent_config("cacla", alpha_actor=0.05)``; an unknown agent is a ``ConfigError``."""
+    require(name in AGENT_CONFIGS, "agent.name", name, f"one of {', '.join(AGENTS)}")
+    return to_config(AGENT_CONFIGS[name], {"name": name, **values}, "agent.")
 
 
 @dataclass
@@ -141,7 +202,7 @@ class TrainConfig:
     """One population run: seeds ``seed .. seed + population - 1``, ``episodes`` each."""
 
     env: EnvConfig = field(default_factory=EnvConfig)
-    agent: AgentConfig = field(default_factory=AgentConfig)
+    agent: AgentConfig = field(default_factory=NfacConfig)
     seed: int = 0
     population: int = 1
     episodes: int = 300
@@ -152,11 +213,11 @@ class TrainConfig:
     def validate(self) -> TrainConfig:
         self.env.validate()
         self.agent.validate()
-        _check(self.preset in PRESETS, "preset", self.preset, f"one of {', '.join(PRESETS)}")
-        _check(isinstance(self.seed, int) and self.seed >= 0, "seed", self.seed, "an integer >= 0")
-        _check(self.population >= 1, "population", self.population, "an integer >= 1")
-        _check(self.episodes >= 1, "episodes", self.episodes, "an integer >= 1")
-        _check(self.threads >= 1, "threads", self.threads, "an integer >= 1")
+        require(self.preset in PRESETS, "preset", self.preset, f"one of {', '.join(PRESETS)}")
+        require(isinstance(self.seed, int) and self.seed >= 0, "seed", self.seed, "an integer >= 0")
+        require(self.population >= 1, "population", self.population, "an integer >= 1")
+        require(self.episodes >= 1, "episodes", self.episodes, "an integer >= 1")
+        require(self.threads >= 1, "threads", self.threads, "an integer >= 1")
         _check_bounds(self)
         return self
 
@@ -178,10 +239,10 @@ def _check_bounds(cfg: TrainConfig) -> None:
             value, default = getattr(part, f.name), f.default
             if isinstance(value, float) and not math.isfinite(value):
                 infinite_ok = isinstance(default, float) and math.isinf(default)
-                _check(infinite_ok and value == default, prefix + f.name, value, "a finite number")
+                require(infinite_ok and value == default, prefix + f.name, value, "a finite number")
     last = cfg.seed + cfg.population - 1
     allowed = f"an integer <= 2**63 - population ({SEED_LIMIT - cfg.population})"
-    _check(last < SEED_LIMIT, "seed", cfg.seed, allowed)
+    require(last < SEED_LIMIT, "seed", cfg.seed, allowed)
 
 
 _KINDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
@@ -224,7 +285,7 @@ def to_config(
     for key, value in values.items():
         hint = hints[key]
         if dataclasses.is_dataclass(hint):
-            _check(isinstance(value, dict | None), prefix + key, value, "a mapping", error)
+            require(isinstance(value, dict | None), prefix + key, value, "a mapping", error)
             kwargs[key] = to_config(hint, dict(value or {}), f"{prefix}{key}.", error)
             continue
         kinds = typing.get_args(hint) if typing.get_origin(hint) in (Union, UnionType) else (hint,)
@@ -233,22 +294,34 @@ def to_config(
                 _KINDS.get(k, "null" if k is type(None) else getattr(k, "__name__", str(k)))
                 for k in kinds
             )
-            _check(False, prefix + key, value, words, error)
+            require(False, prefix + key, value, words, error)
         kwargs[key] = float(value) if float in kinds and isinstance(value, int) else value
     return cls(**kwargs)
 
 
 def from_dict(values: dict[str, Any]) -> TrainConfig:
-    """A validated ``TrainConfig`` from plain nested dicts (e.g. a resolved Hydra config)."""
-    return to_config(TrainConfig, dict(values)).validate()
+    """A validated ``TrainConfig`` from plain nested dicts (e.g. a resolved Hydra config); the
+    agent's class is chosen by ``agent.name``."""
+    values = dict(values)
+    agent = values.pop("agent", None) or {}
+    require(isinstance(agent, dict), "agent", agent, "a mapping")
+    agent = agent_config(
+        agent.get("name", "nfac"), **{k: v for k, v in agent.items() if k != "name"}
+    )
+    return to_config(TrainConfig, values, agent=agent).validate()
+
+
+def as_plain(cfg: TrainConfig) -> dict[str, Any]:
+    """A run's config as plain data, every setting resolved: what manifests record and hash."""
+    return dataclasses.asdict(cfg)
 
 
 def compose_plain(overrides: list[str]) -> dict[str, Any]:
     """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
-    syntax), as plain data, with a ``tuned=<file>`` merged in."""
+    syntax) as plain data, every setting resolved, with a ``tuned=<file>`` merged in."""
     from nfac.cli.compose import compose_plain as compose_conf  # Hydra stays in nfac.cli
 
-    return compose_conf(list(overrides))
+    return as_plain(from_dict(compose_conf(list(overrides))))
 
 
 def compose(agent: str, world: str, *overrides: str) -> TrainConfig:

@@ -1,6 +1,6 @@
 """Declarative Optuna search spaces: ``sweeps/spaces/<agent>-<world>.yaml``.
 
-A space maps meta-parameters of ``AgentConfig`` to distributions::
+A space maps agent settings (``nfac.config``) to distributions::
 
     gamma:         {type: float, low: 0.9, high: 0.999}
     alpha_actor:   {type: float, low: 1.0e-4, high: 0.1, log: true}
@@ -23,7 +23,7 @@ from typing import Any
 import optuna
 import yaml
 
-from nfac.config import AgentConfig, ConfigError, from_dict
+from nfac.config import AGENT_CONFIGS, ConfigError, from_dict
 
 KINDS = ("float", "int", "categorical")
 _KEYS = {
@@ -114,7 +114,10 @@ def parse_space(data: Any, source: str = "<dict>") -> SearchSpace:
     """Check a space given as plain data (``{name: {type: ..., ...}}``)."""
     if not isinstance(data, dict) or not data:
         raise SpaceError(f"search space {source}: must be a non-empty mapping of parameter specs")
-    known = {f.name for f in dataclasses.fields(AgentConfig)} - _FIXED
+    owner = {  # each agent setting, and one agent that has it (for checking its values)
+        f.name: agent for agent, cls in AGENT_CONFIGS.items() for f in dataclasses.fields(cls)
+    }
+    known = set(owner) - _FIXED
     params = []
     for name, spec in data.items():
 
@@ -134,7 +137,7 @@ def parse_space(data: Any, source: str = "<dict>") -> SearchSpace:
         param = _categorical(name, spec, bad) if kind == "categorical" else _range(name, spec, bad)
         for value in (param.low, param.high) if kind != "categorical" else param.choices:
             try:  # every value the sampler can return must be a valid agent setting
-                from_dict({"agent": {name: value}})
+                from_dict({"agent": {"name": owner[name], name: value}})
             except ConfigError as e:
                 raise bad(str(e)) from None
         params.append(param)

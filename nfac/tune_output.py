@@ -20,7 +20,7 @@ import optuna
 import yaml
 from optuna.trial import FrozenTrial, TrialState
 
-from nfac.config import AgentConfig, TrainConfig
+from nfac.config import TrainConfig
 from nfac.store.results import atomic_write, provenance, write_json
 from nfac.tune import (
     OBJECTIVE,
@@ -148,9 +148,10 @@ def export_path(cfg: TuneConfig) -> Path | None:
 
 def tuned_settings(cfg: TuneConfig, trial: FrozenTrial) -> dict[str, Any]:
     """The agent settings that, on top of the defaults, give the trial's agent: the study's fixed
-    settings and the trial's sampled ones, in ``AgentConfig`` order."""
+    settings and the trial's sampled ones, in the order of the agent's config class."""
     settings = {**cfg.fixed, **trial.params}
-    return {f.name: settings[f.name] for f in dataclasses.fields(AgentConfig) if f.name in settings}
+    fields = dataclasses.fields(type(cfg.train.agent))
+    return {f.name: settings[f.name] for f in fields if f.name in settings}
 
 
 def tuned_yaml(

@@ -3,7 +3,7 @@
 import numpy as np
 import torch
 
-from nfac.config import AgentConfig
+from nfac.config import agent_config
 from nfac.engine.agents import CACLA, NFAC
 from nfac.engine.explore import explorer
 
@@ -12,7 +12,7 @@ C = 0.5  # the critic is the constant V = C
 
 
 def make(agent_cls, **kw):
-    cfg = AgentConfig(agent_cls.__name__.lower(), gamma=GAMMA, **kw)
+    cfg = agent_config(agent_cls.__name__.lower(), gamma=GAMMA, **kw)
     rngs = [np.random.default_rng(0)]
     agent = agent_cls(
         cfg, 4, 10, explorer("epsilon_greedy", 0.0, 0.3), rngs, [np.random.default_rng(1)]

@@ -17,7 +17,7 @@ from hydra import compose, initialize_config_module
 from analysis.load import load_store
 from nfac import workers
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
-from nfac.config import AgentConfig, EnvConfig, TrainConfig, from_dict
+from nfac.config import EnvConfig, TrainConfig, agent_config, from_dict
 from nfac.engine.population import COLUMNS, PopulationRun
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
@@ -66,7 +66,7 @@ def cfg(agent, episodes, seeds=4, **kw) -> TrainConfig:
     agent_kw = SMALL_NFAC if agent == "nfac" else {}
     return TrainConfig(
         env=EnvConfig("cartpole", exploration="gaussian"),
-        agent=AgentConfig(agent, **{**agent_kw, **kw}),
+        agent=agent_config(agent, **{**agent_kw, **kw}),
         seed=0,
         population=seeds,
         episodes=episodes,

@@ -10,7 +10,7 @@ import pytest
 
 from nfac.campaign import Campaign, CampaignError, run_campaign
 from nfac.campaign_changes import explain, growth
-from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.config import EnvConfig, TrainConfig, agent_config
 from nfac.engine.population import COLUMNS
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
@@ -33,7 +33,7 @@ def nfac_campaign(*args, cwd):
 def campaign(seeds: int, agent: str = "cacla", episodes: int = 3) -> Campaign:
     cfg = TrainConfig(
         env=EnvConfig("cartpole", exploration="gaussian"),
-        agent=AgentConfig(agent),
+        agent=agent_config(agent),
         population=seeds,
         episodes=episodes,
         progress=False,

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.config import EnvConfig, TrainConfig, agent_config
 from nfac.engine.population import COLUMNS, PopulationRun
 from nfac.store import checkpoint
 from nfac.store.checkpoint import CheckpointError
@@ -21,7 +21,7 @@ def config(agent: str, world: str = "cartpole", **kw) -> TrainConfig:
     exploration = "gaussian" if world == "cartpole" else "epsilon_greedy"
     return TrainConfig(
         env=EnvConfig(world, exploration=exploration),
-        agent=AgentConfig(agent, **{**extra, **kw}),
+        agent=agent_config(agent, **{**extra, **kw}),
         seed=3,
         population=3,
         episodes=6,
@@ -77,7 +77,7 @@ def test_a_checkpoint_of_another_run_is_refused(tmp_path):
     run.run(until=1)
     checkpoint.save(run, tmp_path / "r.npz")
     with pytest.raises(CheckpointError, match="another run"):
-        checkpoint.load(config("random", gamma=0.9), cfg.seeds, tmp_path / "r.npz")
+        checkpoint.load(config("random", decision_each=3), cfg.seeds, tmp_path / "r.npz")
     with pytest.raises(CheckpointError, match="another run"):
         checkpoint.load(cfg, [0, 1, 2], tmp_path / "r.npz")
 

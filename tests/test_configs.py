@@ -2,13 +2,27 @@
 ``nfac.config.compose`` gives exactly what the ``nfac-train`` command line composes."""
 
 import dataclasses
+import re
 import subprocess
 import sys
+from importlib import resources
 
 import pytest
 import yaml
 
-from nfac.config import AGENTS, PRESETS, WORLDS, compose, from_dict
+import envs
+from envs.tasks import TASKS
+from nfac.config import (
+    AGENT_CONFIGS,
+    AGENTS,
+    PRESETS,
+    WORLDS,
+    ConfigError,
+    EnvConfig,
+    compose,
+    from_dict,
+)
+from nfac.engine.agents import AGENTS as ENGINE_AGENTS
 
 TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
 
@@ -54,3 +68,50 @@ def test_python_compose_equals_the_command_line_field_by_field(args):
     assert plain.pop("tuned") is None  # no tuned file named: nothing to merge
     cli = from_dict(plain)
     assert dataclasses.asdict(cli) == dataclasses.asdict(compose(agent, world, *overrides))
+
+
+@pytest.mark.parametrize("world", WORLDS)
+@pytest.mark.parametrize("agent", AGENTS)
+def test_the_config_classes_hold_the_defaults_the_command_line_composes(agent, world):
+    """One source of defaults: ``conf/agent/`` only names its schema, so the command line's agent
+    is the config class's defaults plus the per-world file, and its world is ``EnvConfig``'s."""
+    per_world = resources.files("conf").joinpath("per_world", f"{agent}-{world}.yaml")
+    values = yaml.safe_load(per_world.read_text()) if per_world.is_file() else {}
+    cfg = compose(agent, world)
+    assert cfg.agent == AGENT_CONFIGS[agent](**values)
+    assert cfg.env == EnvConfig(world)
+
+
+def test_each_agent_carries_only_its_own_settings():
+    """A CACLA run's manifest holds no NFAC setting, and the random agent's only its period."""
+    nfac, cacla = (compose(a, "cartpole").agent for a in ("nfac", "cacla"))
+    assert not hasattr(cacla, "critic_epochs") and not hasattr(nfac, "alpha_actor")
+    assert dataclasses.asdict(compose("random", "cartpole").agent) == {
+        "name": "random",
+        "decision_each": 1,
+    }
+    assert compose("cacla", "acrobot").agent.epsilon == 0.1  # CACLA's own, not NFAC's 0.05
+
+
+def test_the_registries_agree():
+    """Agent and world names exist once per layer, pinned here: the config's, the engine's and
+    the worlds'."""
+    assert tuple(ENGINE_AGENTS) == AGENTS
+    assert tuple(envs.WORLDS) == WORLDS
+    for world in WORLDS:
+        assert EnvConfig(world).exploration == TASKS[world].exploration
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("agent.gama=3", "unknown setting agent.gama; known: actor_epochs"),
+        ("agent.gamma=abc", "invalid agent.gamma='abc': must be a number"),
+        ("agent.actor_hidden=2.5", "invalid agent.actor_hidden=2.5: must be an integer"),
+    ],
+)
+def test_composition_checks_keys_and_types_against_the_config_classes(override, message):
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        compose("nfac", "acrobot", override)
+    with pytest.raises(ConfigError, match="unknown setting agent.variance"):
+        compose("nfac", "acrobot", "agent.variance=true")  # a CACLA setting on NFAC

@@ -26,7 +26,7 @@ from nfac import campaign as campaign_module
 from nfac import tune
 from nfac.campaign import Campaign, define, run_campaign
 from nfac.cli import train as cli
-from nfac.config import AgentConfig, ConfigError, EnvConfig, TrainConfig
+from nfac.config import ConfigError, EnvConfig, TrainConfig, agent_config
 from nfac.store.results import umask, write_json
 from nfac.workers import chunk_problem, paths
 
@@ -357,7 +357,7 @@ def test_two_runs_never_share_a_run_directory():
 
 
 def test_resume_redoes_a_truncated_or_foreign_chunk_and_says_so(tmp_path, caplog):
-    cfg = TrainConfig(EnvConfig("cartpole"), AgentConfig("random"), 0, 4, 3, progress=False)
+    cfg = TrainConfig(EnvConfig("cartpole"), agent_config("random"), 0, 4, 3, progress=False)
     campaign = Campaign.of("t", [cfg], chunk_size=2)
     out = tmp_path / "c"
     assert run_campaign(campaign, out, backend_name="sequential", progress=False) == []
@@ -381,7 +381,7 @@ def test_resume_redoes_a_truncated_or_foreign_chunk_and_says_so(tmp_path, caplog
 
 
 def test_a_chunk_of_another_config_is_not_taken_for_this_one(tmp_path):
-    cfg = TrainConfig(EnvConfig("cartpole"), AgentConfig("random"), 0, 2, 3, progress=False)
+    cfg = TrainConfig(EnvConfig("cartpole"), agent_config("random"), 0, 2, 3, progress=False)
     out = tmp_path / "c"
     assert (
         run_campaign(Campaign.of("t", [cfg]), out, backend_name="sequential", progress=False) == []
@@ -390,7 +390,12 @@ def test_a_chunk_of_another_config_is_not_taken_for_this_one(tmp_path):
         "t",
         [
             TrainConfig(
-                EnvConfig("cartpole"), AgentConfig("random", gamma=0.9), 0, 2, 3, progress=False
+                EnvConfig("cartpole"),
+                agent_config("random", decision_each=3),
+                0,
+                2,
+                3,
+                progress=False,
             )
         ],
     ).chunks()[0]
@@ -445,7 +450,7 @@ def test_a_command_line_agent_setting_wins_over_the_tuned_file(tmp_path):
     # no tuned file named: the defaults, whatever files exist
     assert (
         cli.compose_train(["agent=cacla"])[0].agent.alpha_critic
-        == AgentConfig("cacla").alpha_critic
+        == agent_config("cacla").alpha_critic
     )
 
 
@@ -532,7 +537,8 @@ def test_a_campaign_uses_a_tuned_file_only_where_named_and_records_it(tmp_path):
     agent = campaign.runs["cacla-cartpole"]["agent"]
     assert (agent["alpha_critic"], agent["alpha_actor"]) == (0.02, 0.03)  # the override wins
     assert (
-        campaign.runs["cacla-acrobot"]["agent"]["alpha_critic"] == AgentConfig("cacla").alpha_critic
+        campaign.runs["cacla-acrobot"]["agent"]["alpha_critic"]
+        == agent_config("cacla").alpha_critic
     )
     sha = hashlib.sha256(tuned.read_bytes()).hexdigest()
     assert campaign.tuned == {"cacla-cartpole": {"path": str(tuned), "sha256": sha}}

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from envs.batched import Step
-from nfac.config import AgentConfig, EnvConfig, TrainConfig, compose
+from nfac.config import EnvConfig, TrainConfig, agent_config, compose
 from nfac.engine.agents.nfac import NFAC
 from nfac.engine.explore import explorer
 from nfac.engine.fit import Fitting
@@ -23,7 +23,7 @@ def run_config(world="acrobot", agent="nfac", seed=0, population=1, episodes=2, 
     explore = "epsilon_greedy" if world == "acrobot" else "gaussian"
     return TrainConfig(
         env=EnvConfig(world, exploration=explore),
-        agent=AgentConfig(agent, **kw),
+        agent=agent_config(agent, **kw),
         seed=seed,
         population=population,
         episodes=episodes,
@@ -202,7 +202,7 @@ def test_lecun_init_draws_normal_weights_of_std_sqrt_fan_in_over_2():
 
 
 def test_best_selection_restores_the_lowest_error_iterate():
-    cfg = AgentConfig("nfac", critic_selection="best", iteration_tolerance=0.0)
+    cfg = agent_config("nfac", critic_selection="best", iteration_tolerance=0.0)
     rngs = [np.random.default_rng(0)]
     agent = NFAC(cfg, 4, 10, explorer("epsilon_greedy", 0.05, 0.3), rngs, rngs)
     idx = np.array([0])
@@ -218,7 +218,7 @@ def test_best_selection_restores_the_lowest_error_iterate():
 
 
 def test_best_selection_stops_after_more_than_10_non_improving_iterations_or_below_tolerance():
-    cfg = AgentConfig("nfac", critic_selection="best", iteration_tolerance=1e-4)
+    cfg = agent_config("nfac", critic_selection="best", iteration_tolerance=1e-4)
     rngs = [np.random.default_rng(0)]
     agent = NFAC(cfg, 4, 10, explorer("epsilon_greedy", 0.05, 0.3), rngs, rngs)
     idx = np.array([0])

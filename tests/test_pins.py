@@ -11,7 +11,7 @@ from analysis.figures import figure2
 from analysis.load import check_frame
 from analysis.synthetic import first_success_steps, run_frame
 from envs import MAX_STEPS, BatchedWorlds
-from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.config import EnvConfig, TrainConfig, agent_config
 from nfac.engine.agents import CACLA, NFAC
 from nfac.engine.explore import explorer
 from nfac.engine.fit import SATURATION, Fitting, error_signal
@@ -27,7 +27,7 @@ GAMMA, C = 0.9, 0.5
 
 def recorded_absorbing(world: str) -> tuple[list[np.ndarray], pd.DataFrame]:
     """Every absorbing flag the loop gives the agent, for 3 random agents' 2 episodes each."""
-    cfg = TrainConfig(EnvConfig(world), AgentConfig("random"), 0, 3, 2, progress=False)
+    cfg = TrainConfig(EnvConfig(world), agent_config("random"), 0, 3, 2, progress=False)
     run = PopulationRun(cfg)
     seen, observe = [], run.agent.observe
 
@@ -56,7 +56,7 @@ def test_a_fall_is_absorbing():
 
 
 def nfac_with_episode(rewards, absorbing, **kw) -> tuple[NFAC, np.ndarray, np.ndarray]:
-    cfg = AgentConfig("nfac", gamma=GAMMA, **kw)
+    cfg = agent_config("nfac", gamma=GAMMA, **kw)
     agent = NFAC(
         cfg,
         4,
@@ -238,7 +238,7 @@ def test_a_tanh_error_fit_learns():
 
 
 def cacla_step(variance: bool, r: float) -> tuple[CACLA, float, float]:
-    cfg = AgentConfig("cacla", gamma=GAMMA, variance=variance, beta=0.5, alpha_actor=0.01)
+    cfg = agent_config("cacla", gamma=GAMMA, variance=variance, beta=0.5, alpha_actor=0.01)
     agent = CACLA(
         cfg,
         4,

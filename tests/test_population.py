@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 import torch
 
-from nfac.config import AgentConfig, EnvConfig, TrainConfig
+from nfac.config import EnvConfig, TrainConfig, agent_config
 from nfac.engine.population import COLUMNS, PopulationRun
 
 EXPLORATION = {"acrobot": "epsilon_greedy", "cartpole": "gaussian"}
@@ -22,7 +22,7 @@ QUICK = dict(
 def config(world, agent, seed, population, episodes, **agent_kw) -> TrainConfig:
     return TrainConfig(
         env=EnvConfig(world, exploration=EXPLORATION[world]),
-        agent=AgentConfig(agent, **agent_kw),
+        agent=agent_config(agent, **agent_kw),
         seed=seed,
         population=population,
         episodes=episodes,

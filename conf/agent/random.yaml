@@ -1,4 +1,6 @@
 # Uniform random actions: the baseline curve, each held for decision_each physics steps (the
 # original's random agent shared the control period of the agents it was compared with).
-name: random
-decision_each: 1
+# Its settings are in nfac/config.py (RandomConfig).
+defaults:
+  - random_schema
+  - _self_

@@ -1,4 +1,8 @@
-# Acrobot double swing-up (README: the worlds); the paper explores it epsilon-greedily.
+# Acrobot double swing-up (README: the worlds). The settings are in nfac/config.py (EnvConfig);
+# exploration is the world's own, as in the paper (envs/tasks.py; tests/test_configs.py).
+defaults:
+  - schema
+  - _self_
+
 name: acrobot
-integrator: euler
 exploration: epsilon_greedy

@@ -1,4 +1,8 @@
-# Cartpole balance (README: the worlds); the paper explores it with a truncated Gaussian.
+# Cartpole balance (README: the worlds). The settings are in nfac/config.py (EnvConfig);
+# exploration is the world's own, as in the paper (envs/tasks.py; tests/test_configs.py).
+defaults:
+  - schema
+  - _self_
+
 name: cartpole
-integrator: euler
 exploration: gaussian

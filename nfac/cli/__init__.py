@@ -7,3 +7,7 @@
   ``nfac-campaign``, ``nfac-tune``; :mod:`nfac.cli.video`: ``nfac-video``
 - :mod:`nfac.cli.completion`: shell completion without the internal config groups
 """
+
+from nfac.cli.compose import register_schemas
+
+register_schemas()  # before any command composes conf/

@@ -3,23 +3,60 @@ share, so that Python and the command line give the same run."""
 
 from __future__ import annotations
 
+import dataclasses
+import typing
 from typing import Any
 
 from hydra import compose as hydra_compose
 from hydra import initialize_config_module
+from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import OmegaConf
+from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
+from nfac.config import _KINDS, AGENT_CONFIGS, ConfigError, EnvConfig
 from nfac.tuned import agent_overrides, apply_tuned
+
+
+def register_schemas() -> None:
+    """The config dataclasses as Hydra schemas (``agent/<name>_schema``, ``env/schema``), which
+    ``conf/agent/*.yaml`` and ``conf/env/*.yaml`` extend: the dataclasses hold every default, and
+    composing checks every key and type against them."""
+    store = ConfigStore.instance()
+    for name, cls in AGENT_CONFIGS.items():
+        store.store(group="agent", name=f"{name}_schema", node=cls)
+    store.store(group="env", name="schema", node=EnvConfig)
+
+
+def schema_error(e: BaseException) -> ConfigError | None:
+    """A key or value a schema refused while composing (Hydra wraps OmegaConf's error), said the
+    way ``nfac.config`` says it: ``unknown setting agent.gama; known: ...``, ``invalid
+    agent.gamma='abc': must be a number``; ``None`` for any other error."""
+    while e is not None and not (isinstance(e, OmegaConfBaseException) and e.full_key):
+        e = e.__cause__ or e.__context__
+    if e is None:
+        return None
+    cls = e.object_type if dataclasses.is_dataclass(e.object_type) else None
+    key = e.full_key.rsplit(".", 1)[-1]
+    if isinstance(e, ConfigAttributeError | ConfigKeyError):
+        known = ", ".join(sorted(f.name for f in dataclasses.fields(cls))) if cls else "?"
+        return ConfigError(f"unknown setting {e.full_key}; known: {known}")
+    kind = _KINDS.get(typing.get_type_hints(cls).get(key)) if cls else None
+    return ConfigError(f"invalid {e.full_key}={e.value!r}: must be {kind or 'another value'}")
 
 
 def compose_plain(overrides: list[str], config_name: str = "train") -> dict[str, Any]:
     """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
     syntax), as plain data, with a ``tuned=<file>`` merged in."""
-    if GlobalHydra.instance().is_initialized():  # inside a Hydra app: its search path holds conf/
-        cfg = hydra_compose(config_name, overrides=list(overrides))
-    else:
-        with initialize_config_module("conf", version_base="1.3"):
+    try:
+        if GlobalHydra.instance().is_initialized():  # inside a Hydra app: its search path has conf/
             cfg = hydra_compose(config_name, overrides=list(overrides))
+        else:
+            with initialize_config_module("conf", version_base="1.3"):
+                cfg = hydra_compose(config_name, overrides=list(overrides))
+    except Exception as e:
+        if (error := schema_error(e)) is None:
+            raise
+        raise error from None
     plain, _ = apply_tuned(OmegaConf.to_container(cfg, resolve=True), agent_overrides(overrides))
     return plain

@@ -12,6 +12,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
 from nfac import checks
+from nfac.cli.compose import schema_error
 from nfac.cli.errors import fail
 from nfac.config import ConfigError
 
@@ -27,6 +28,8 @@ def _sweeps(args: list[str]) -> bool:
 
 def _hydra_message(e: Exception) -> str:
     """Hydra's error (unknown option, bad override syntax, ...) in one line."""
+    if (error := schema_error(e)) is not None:
+        return str(error)
     text = str(e).split("Config search path")[0]
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()] or [type(e).__name__]
     head, *rest = lines

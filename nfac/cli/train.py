@@ -15,7 +15,7 @@ from nfac import checks
 from nfac.cli import completion
 from nfac.cli.errors import user_errors
 from nfac.cli.preflight import preflight
-from nfac.config import ConfigError, TrainConfig, compose_plain, from_dict
+from nfac.config import ConfigError, TrainConfig, as_plain, compose_plain, from_dict
 from nfac.engine.population import PopulationRun
 from nfac.progress import Progress
 from nfac.store import policy
@@ -36,7 +36,7 @@ def check_train(plain: dict, overrides: list[str]) -> tuple[TrainConfig, dict, d
     cfg = from_dict(plain)
     checks.train_fits(cfg)
     checks.worlds_load()
-    return cfg, plain, tuned
+    return cfg, as_plain(cfg), tuned
 
 
 def compose_train(overrides: list[str]) -> tuple[TrainConfig, dict]:
