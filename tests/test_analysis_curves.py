@@ -8,7 +8,7 @@ from scipy import stats
 
 from analysis.curves import quantile_curves, success_curves
 from analysis.load import check_frame
-from analysis.synthetic import run_frame
+from tests.helpers.synthetic import run_frame
 
 # Acrobot steps per run; the last run is one episode shorter than the others.
 STEPS = [

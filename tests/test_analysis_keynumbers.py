@@ -8,7 +8,7 @@ import pytest
 
 from analysis.keynumbers import key_numbers, medians_meet
 from analysis.load import check_frame
-from analysis.synthetic import first_success_steps, run_frame
+from tests.helpers.synthetic import first_success_steps, run_frame
 
 
 def runs(agent: str, env: str, firsts: list[int], values: list[int], n: int) -> list[pd.DataFrame]:

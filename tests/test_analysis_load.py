@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from analysis.load import ResultsError, load_results, load_store
-from analysis.synthetic import run_frame, write_campaign, write_run
+from tests.helpers.synthetic import run_frame, write_campaign, write_run
 
 
 def acrobot_run(seed: int, agent: str = "nfac", n: int = 5) -> pd.DataFrame:

@@ -17,7 +17,7 @@ from analysis.figures import figure2, x_limit
 from analysis.load import check_frame
 from analysis.report import compress_ints, markdown_table
 from analysis.spec import ENVS
-from analysis.synthetic import first_success_steps, run_frame, write_campaign, write_run
+from tests.helpers.synthetic import first_success_steps, run_frame, write_campaign, write_run
 
 MANIFEST = {
     "config": {"agent": {"name": "nfac", "gamma": 0.99}},

@@ -9,8 +9,8 @@ from scipy import stats
 
 from analysis.load import check_frame
 from analysis.stats import a12, bootstrap_ci, holm, mann_whitney, wilson_interval
-from analysis.synthetic import run_frame
 from analysis.tables import checkpoint_table, checkpoints, comparison_table, health_table
+from tests.helpers.synthetic import run_frame
 
 
 def test_a12_identical_and_separated() -> None:

@@ -9,7 +9,6 @@ import torch
 
 from analysis.figures import figure2
 from analysis.load import check_frame
-from analysis.synthetic import first_success_steps, run_frame
 from envs import MAX_STEPS, BatchedWorlds
 from nfac.config import AgentConfig, EnvConfig, TrainConfig
 from nfac.engine.agents import CACLA, NFAC
@@ -18,6 +17,7 @@ from nfac.engine.fit import SATURATION, Fitting, error_signal
 from nfac.engine.nets import MLP
 from nfac.engine.population import PopulationRun
 from nfac.engine.rprop import STEP_INIT
+from tests.helpers.synthetic import first_success_steps, run_frame
 
 GAMMA, C = 0.9, 0.5
 

@@ -16,7 +16,7 @@ from analysis.curves import quantile_curves, success_curves
 from analysis.defaults import differences
 from analysis.figures import draw_figure2, draw_success
 from analysis.load import check_frame
-from analysis.synthetic import first_success_steps, run_frame, write_campaign, write_run
+from tests.helpers.synthetic import first_success_steps, run_frame, write_campaign, write_run
 
 
 def frames() -> pd.DataFrame:

@@ -1,4 +1,4 @@
-"""Results in the store's format built from hand-written step sequences (tests, examples, demos).
+"""Results in the store's format built from hand-written step sequences, for the tests.
 
 A run is given by its per-episode `steps`; everything else (goal, best-so-far, return, ...) is
 derived the way the training code defines it, so known inputs give known statistics.
