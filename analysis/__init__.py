@@ -8,7 +8,13 @@ Reads only the tidy Parquet results and their manifests; it never imports agents
 - :mod:`analysis.stats`: bootstrap CI, Mann-Whitney U, A12, Holm, Wilson (numpy in, numpy out)
 - :mod:`analysis.tables`: those statistics at checkpoint episodes; run health
 - :mod:`analysis.figures`: Figure 2 and the success-rate figure (PNG + SVG)
-- :mod:`analysis.report`, :mod:`analysis.cli`: ``nfac-report DIR... [-o OUT]``
+- :mod:`analysis.defaults`: the settings a run's manifest changed from conf/, and from where
+- :mod:`analysis.sections`: what the report says, section by section
+- :mod:`analysis.document`: the report's blocks and their HTML and Markdown renderings
+- :mod:`analysis.formatting`: numbers, integer runs, JSON and paths as the report shows them
+- :mod:`analysis.report`: compute everything and write the report directory
+- :mod:`analysis.cli`: ``nfac-report DIR... [-o OUT]``
+- :mod:`analysis.spec`: the world and agent facts the analysis needs (its own copy)
 """
 
 from analysis.load import ResultsError, ResultsStore, load_results, load_store

@@ -42,9 +42,7 @@ def parser() -> argparse.ArgumentParser:
         "add a tuning section",
     )
     p.add_argument("-o", "--out", type=Path, help="output directory (default: DIR/report)")
-    p.add_argument(
-        "--title", default="NFAC: Figure 2 and key numbers, recreated", help="report title"
-    )
+    p.add_argument("--title", help="report title")
     p.add_argument(
         "--resamples", type=int, default=2000, help="bootstrap resamples (default: 2000)"
     )
@@ -57,14 +55,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         store = load_store(args.paths)
         # Imported here so that input errors come back fast, before matplotlib loads.
-        from analysis.report import build_report
+        from analysis.report import TITLE, build_report
 
         out = args.out if args.out is not None else default_output(args.paths[0])
-        files = build_report(store, out, args.title, args.resamples, args.seed)
-    except ResultsError as exc:
-        print(f"nfac-report: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:  # e.g. an output directory that cannot be written
+        title = TITLE if args.title is None else args.title
+        files = build_report(store, out, title, args.resamples, args.seed)
+    except (ResultsError, OSError) as exc:  # OSError: e.g. an output that cannot be written
         print(f"nfac-report: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     print(f"wrote {files.html}")

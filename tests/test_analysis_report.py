@@ -13,9 +13,10 @@ import pytest
 from matplotlib.figure import Figure
 
 from analysis.cli import default_output, main
+from analysis.document import markdown_table
 from analysis.figures import figure2, x_limit
+from analysis.formatting import compress_ints
 from analysis.load import check_frame
-from analysis.report import compress_ints, markdown_table
 from analysis.spec import ENVS
 from tests.helpers.synthetic import first_success_steps, run_frame, write_campaign, write_run
 
@@ -175,7 +176,7 @@ def test_markdown_table_and_compress_ints() -> None:
 
 def test_the_report_says_which_preset_ran_and_where_paper_and_code_disagree(tmp_path):
     from analysis.load import Manifest
-    from analysis.report import _which_algorithm, run_presets
+    from analysis.sections import preset_section, run_presets
 
     class Store:  # only what the section reads
         manifests = (
@@ -187,7 +188,7 @@ def test_the_report_says_which_preset_ran_and_where_paper_and_code_disagree(tmp_
         )
 
     assert run_presets(Store()) == ["default", "original"]
-    text = " ".join(b.text for b in _which_algorithm(Store()).blocks)
+    text = " ".join(b.text for b in preset_section(Store()).blocks)
     assert "preset=original: the authors' original code" in text
     assert "preset=default: this platform's own defaults" in text
     assert "eq. 5" in text and "actor_on_nonpositive=false" in text
