@@ -145,7 +145,7 @@ def _figure2_title(spec: EnvSpec) -> str:
 
 
 def _success_title(spec: EnvSpec) -> str:
-    return f"{spec.title.split(' (')[0]}: runs that {spec.goal_text} (higher is better)"
+    return f"{spec.display}: runs that {spec.goal_text} (higher is better)"
 
 
 def _styles(pairs: list[tuple[str, str]]) -> dict[tuple[str, str], tuple]:

@@ -14,6 +14,9 @@ episode e; quantiles interpolate linearly between order statistics (numpy's defa
    best-so-far are equal at e and at every later episode up to the last episode both have.
    Paper: "converge after 2200 episodes".
 
+The claims are the paper's, about its two worlds; the numbers of the worlds (the 500-step
+horizon) come from :mod:`analysis.spec`.
+
 A value that is not reached (the criterion never holds, the data is too short, a 75th percentile
 still at the 500-step limit) is text, never a number; the note then gives the value at the last
 available episode, labelled as such.
@@ -46,7 +49,7 @@ CLAIMS = (
         "acrobot",
         "Acrobot: first episode at which 75% of runs have reached the goal",
         "first episode e at which >= 75% of the runs present at e have reached the goal at some "
-        "episode <= e (best-so-far < 500)",
+        f"episode <= e (best-so-far < {HORIZON})",
         {"nfac": "151", "cacla": "544"},
     ),
     Claim(
@@ -54,15 +57,15 @@ CLAIMS = (
         "acrobot",
         "Acrobot: 75th percentile of best steps to the goal after 1000 episodes",
         "75th percentile (linear interpolation) over the runs present at episode 1000 of their "
-        "best-so-far steps to the goal; 'not reached' while it is still 500",
+        f"best-so-far steps to the goal; 'not reached' while it is still {HORIZON}",
         {"nfac": "313", "cacla": "453"},
     ),
     Claim(
         "cartpole_hold_25",
         "cartpole",
-        "Cartpole: first episode at which 25% of runs hold the pole 500 steps",
-        "first episode e at which >= 25% of the runs present at e have held the pole 500 steps at "
-        "some episode <= e",
+        f"Cartpole: first episode at which 25% of runs hold the pole {HORIZON} steps",
+        f"first episode e at which >= 25% of the runs present at e have held the pole {HORIZON} "
+        "steps at some episode <= e",
         {"nfac": "623", "cacla": "1419"},
     ),
     Claim(

@@ -17,7 +17,8 @@ from analysis import defaults, keynumbers
 from analysis.document import Block, Code, Details, Image, Section, Table, Text
 from analysis.formatting import compress_ints, fmt, fmt_p, key_values, relative
 from analysis.load import ResultsStore, Tuning
-from analysis.spec import display_name
+from analysis.spec import ENVS, HORIZON, display_name
+from analysis.tables import CHECKPOINTS
 
 # --- results -----------------------------------------------------------------------------------
 
@@ -39,33 +40,36 @@ def key_numbers_section(key_numbers: pd.DataFrame) -> Section:
 
 
 def figure2_section(png: Path) -> Section:
+    best = _by_direction("running minimum on {world}", "running maximum on {world}", ", ")
+    axes = ", ".join(f"{spec.display} 0-{spec.paper_episodes}" for spec in ENVS.values())
     return Section(
         "Figure 2, recreated",
         [
             Image(png, "Median (line) and quartiles (band) over runs of best-so-far steps."),
             Text(
-                "Each run's best-so-far steps (running minimum on Acrobot, running maximum on "
-                "Cartpole) over its exploratory learning episodes; at each episode the median "
-                "and the 25th/75th percentiles over the runs that have that episode (n in the "
-                "legend; n=a→b when shorter runs leave b runs at the end). No interpolation. "
-                "The x axes are the paper's (Acrobot 0-1000, Cartpole 0-3000) when the data "
-                "reaches them, the data's range otherwise. Curves lying on top of each "
-                "other are named in the panel; later curves are dashed or dotted over the "
-                "first, and bands are hatched, so that none hides another."
+                f"Each run's best-so-far steps ({best}) over its exploratory learning episodes; "
+                "at each episode the median and the 25th/75th percentiles over the runs that "
+                "have that episode (n in the legend; n=a→b when shorter runs leave b runs at the "
+                f"end). No interpolation. The x axes are the paper's ({axes}) when the data "
+                "reaches them, the data's range otherwise. Curves lying on top of each other "
+                "are named in the panel; later curves are dashed or dotted over the first, and "
+                "bands are hatched, so that none hides another."
             ),
         ],
     )
 
 
 def success_section(png: Path) -> Section:
+    goals = "; ".join(
+        f"{spec.display}: {'it' if i else 'the run'} has {spec.goal_text} at some episode so far"
+        for i, spec in enumerate(ENVS.values())
+    )
     return Section(
         "Success rate",
         [
             Image(png, "Fraction of runs at the goal so far, 95% Wilson intervals."),
             Text(
-                "Acrobot: the run has reached the goal at some episode so far; Cartpole: it "
-                "has held the pole 500 steps at some episode so far. Over the runs present at "
-                "each episode, with 95% Wilson score intervals."
+                f"{goals}. Over the runs present at each episode, with 95% Wilson score intervals."
             ),
         ],
     )
@@ -110,11 +114,12 @@ def statistics_section(
     )
     if cmp["a"].nunique() > 1 or cmp["b"].nunique() > 1:  # several variants: name the pair
         tests.insert(2, "pair", cmp["a"] + " vs " + cmp["b"])
+    better = _by_direction("fewer steps on {world}", "more on {world}", " and ")
     return Section(
         "Statistics over runs",
         [
             Text(
-                "Best-so-far at checkpoint episodes (50, 100, 200, 300, 500, 1000, 2000, 3000 "
+                f"Best-so-far at checkpoint episodes ({', '.join(map(str, CHECKPOINTS))} "
                 "where the data has them, plus its last episode). The median's 95% CI is a "
                 f"percentile bootstrap over runs (scipy.stats.bootstrap, {n_resamples} "
                 f"resamples, seed {seed}); quartiles interpolate linearly."
@@ -124,11 +129,20 @@ def statistics_section(
                 "NFAC vs CACLA at each checkpoint: two-sided Mann-Whitney U over runs "
                 "(scipy.stats.mannwhitneyu), p-values Holm-adjusted over every test in this "
                 "table, and the Vargha-Delaney effect size A12 = P(a random NFAC run is better "
-                "than a random CACLA run) + P(tie)/2, better meaning fewer steps on Acrobot and "
-                "more on Cartpole (0.5: no effect; 0.56/0.64/0.71: small/medium/large)."
+                f"than a random CACLA run) + P(tie)/2, better meaning {better} (0.5: no effect; "
+                "0.56/0.64/0.71: small/medium/large)."
             ),
             Table(tests) if not cmp.empty else Text("No NFAC and CACLA runs to compare."),
         ],
+    )
+
+
+def _by_direction(lower: str, higher: str, sep: str) -> str:
+    """One phrase per world, `lower` or `higher` by its direction of better, joined by `sep`:
+    the prose follows analysis/spec.py ({world}: its name, {horizon}: the episode cap)."""
+    return sep.join(
+        (lower if spec.lower_is_better else higher).format(world=spec.display, horizon=HORIZON)
+        for spec in ENVS.values()
     )
 
 
@@ -197,13 +211,14 @@ def health_section(health: pd.DataFrame) -> Section:
             "shorter than the longest run": health["shorter_than_longest"],
         }
     )
+    never = _by_direction("{horizon}-step ({world})", "best ({world})", " or ")
     return Section(
         "Runs: divergence and failures",
         [
             Text(
                 "Every run is kept in every statistic: diverged runs are frozen by the "
                 "training code and their rows stay in; runs that never reached the goal "
-                "count at their 500-step (Acrobot) or best (Cartpole) values."
+                f"count at their {never} values."
             ),
             Table(view),
         ],

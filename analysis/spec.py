@@ -1,29 +1,38 @@
 """What the analysis knows about each world and agent: direction of "better", paper axes, names.
 
-This is the only place that encodes task knowledge; the rest of the package reads it from here.
+The analysis reads only the results store and never imports the engine or the worlds, so it keeps
+its own copy of the world facts it needs, here and nowhere else in the package: the other modules
+(and the report's prose, in analysis/sections.py) take them from this file.
+tests/test_analysis_spec.py pins this copy to envs/tasks.py. The paper's claims in
+analysis/keynumbers.py name the paper's two worlds by design; their numbers come from here too.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-HORIZON = 500  # episode length cap in both worlds (README: the worlds)
+HORIZON = 500  # episode length cap in both worlds (envs/tasks.py: MAX_STEPS)
 
 
 @dataclass(frozen=True)
 class EnvSpec:
-    name: str
-    title: str
+    name: str  # as in the results' `env` column
+    display: str  # the world's name in figures and prose
     lower_is_better: bool  # Acrobot: steps to the goal; Cartpole: steps the pole stayed up
     paper_episodes: int  # x-axis extent of the paper's Figure 2 panel
     ylabel: str
     goal_text: str  # what "goal" means, for success-rate captions
 
+    @property
+    def title(self) -> str:
+        """Figure 2's panel title: the name and the direction of better."""
+        return f"{self.display} ({'lower' if self.lower_is_better else 'higher'} is better)"
+
 
 ENVS: dict[str, EnvSpec] = {
     "acrobot": EnvSpec(
         name="acrobot",
-        title="Acrobot (lower is better)",
+        display="Acrobot",
         lower_is_better=True,
         paper_episodes=1000,
         ylabel="best steps to reach the goal",
@@ -31,11 +40,11 @@ ENVS: dict[str, EnvSpec] = {
     ),
     "cartpole": EnvSpec(
         name="cartpole",
-        title="Cartpole (higher is better)",
+        display="Cartpole",
         lower_is_better=False,
         paper_episodes=3000,
         ylabel="best steps the goal is preserved",
-        goal_text="held the pole 500 steps",
+        goal_text=f"held the pole {HORIZON} steps",
     ),
 }
 
