@@ -22,6 +22,11 @@ def curve_pairs(frame: pd.DataFrame) -> list[tuple[str, str]]:
     return curve_order(list(pairs))
 
 
+def curve_rows(frame: pd.DataFrame, agent: str, label: str) -> pd.DataFrame:
+    """The rows of one curve: every run of `agent` under `label` (in `frame`'s order)."""
+    return frame[(frame["agent"] == agent) & (frame["label"] == label)]
+
+
 def quantile_curves(frame: pd.DataFrame, value: str = "best") -> pd.DataFrame:
     """Median and quartiles of `value` over runs, per (env, agent, label, episode).
 

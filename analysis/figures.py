@@ -17,7 +17,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from analysis.curves import curve_pairs
+from analysis.curves import curve_pairs, curve_rows
 from analysis.spec import ENVS, HORIZON, EnvSpec, display_name
 
 _PALETTE = sns.color_palette("deep", 10)
@@ -65,7 +65,7 @@ def draw_figure2(frame: pd.DataFrame) -> Figure:
     def draw(ax: Axes, rows: pd.DataFrame, spec: EnvSpec, styles: dict) -> None:
         order = curve_pairs(rows)
         for k, pair in enumerate(order):
-            run = rows[(rows["agent"] == pair[0]) & (rows["label"] == pair[1])]
+            run = curve_rows(rows, *pair)
             color, dashes, width, hatch = styles[pair]
             sns.lineplot(
                 data=run,
@@ -100,7 +100,7 @@ def draw_success(success: pd.DataFrame) -> Figure:
 
     def draw(ax: Axes, rows: pd.DataFrame, spec: EnvSpec, styles: dict) -> None:
         for pair in curve_pairs(rows):
-            curve = rows[(rows["agent"] == pair[0]) & (rows["label"] == pair[1])]
+            curve = curve_rows(rows, *pair)
             color, dashes, width, hatch = styles[pair]
             x = curve["episode"]
             ax.fill_between(x, curve["lo"], curve["hi"], step="post", **_band(color, hatch))
@@ -166,7 +166,7 @@ def _note_coinciding(ax: Axes, rows: pd.DataFrame, value: str, percent: bool = F
     "NFAC, CACLA and Random all at 500": otherwise only the top one is seen."""
     by_curve = {}
     for pair in curve_pairs(rows):
-        curve = rows[(rows["agent"] == pair[0]) & (rows["label"] == pair[1])]
+        curve = curve_rows(rows, *pair)
         if value == "best":  # the medians seaborn draws
             series = curve.groupby("episode")["best"].median()
         else:

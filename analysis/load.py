@@ -307,13 +307,18 @@ def _run_text(row: pd.Series) -> str:
     return f"run (agent={row['agent']}, env={row['env']}, seed={row['seed']}{label})"
 
 
+def _files_holding(rows: pd.DataFrame, files: list[Path]) -> str:
+    """The files the rows were read from, each once, for an error message."""
+    return " and ".join(str(files[i]) for i in dict.fromkeys(rows["_file"]))
+
+
 def _check_duplicates(frame: pd.DataFrame, files: list[Path]) -> None:
     dup = frame.duplicated(RUN + ["episode"], keep=False)
     if not dup.any():
         return
     first = frame[dup].iloc[0]
     same = frame[dup].loc[lambda d: (d[RUN + ["episode"]] == first[RUN + ["episode"]]).all(axis=1)]
-    where = " and ".join(str(files[i]) for i in dict.fromkeys(same["_file"]))
+    where = _files_holding(same, files)
     raise ResultsError(
         f"{where}: duplicate rows for {_run_text(first)} episode {first['episode']} "
         f"({int(dup.sum())} duplicated rows in all); the same run is stored twice — "
@@ -330,7 +335,7 @@ def _check_episodes(frame: pd.DataFrame, files: list[Path]) -> None:
     key = bad.index[0]
     row = pd.Series(dict(zip(RUN, key, strict=True)))
     rows = frame[(frame[RUN] == row[RUN]).all(axis=1)]
-    where = " and ".join(str(files[i]) for i in dict.fromkeys(rows["_file"]))
+    where = _files_holding(rows, files)
     lo, hi, n = bad.iloc[0]
     raise ResultsError(
         f"{where}: {_run_text(row)} holds {n} episodes between {lo} and {hi}, not every episode "

@@ -81,8 +81,7 @@ def statistics_section(
     cp, cmp = checkpoints, comparisons
     at_checkpoints = pd.DataFrame(
         {
-            "world": cp["env"],
-            "curve": cp["label"].map(display_name),
+            **_curve_columns(cp),
             "episode": cp["episode"],
             "n": cp["n"],
             "median best [95% CI]": [
@@ -161,12 +160,12 @@ PRESET_TEXT = {
 def run_presets(store: ResultsStore) -> list[str]:
     """The presets the runs were composed with, from their manifests (a campaign's manifest
     holds one config per run)."""
-    found = set()
-    for manifest in store.manifests:
-        config = manifest.data.get("config") or {}
-        for run in [config, *(config.get("runs") or {}).values()]:
-            if isinstance(run, dict) and "agent" in run:
-                found.add(str(run.get("preset", "default")))
+    found = {
+        str(run.get("preset", "default"))
+        for manifest in store.manifests
+        for run in defaults.runs_of(manifest.data.get("config") or {}).values()
+        if isinstance(run, dict) and "agent" in run
+    }
     return sorted(found)
 
 
@@ -196,13 +195,9 @@ def health_section(health: pd.DataFrame) -> Section:
 
     view = pd.DataFrame(
         {
-            "world": health["env"],
-            "curve": health["label"].map(display_name),
+            **_curve_columns(health),
             "runs": health["runs"],
-            "episodes per run": [
-                _span(a, b)
-                for a, b in zip(health["min_episodes"], health["max_episodes"], strict=True)
-            ],
+            "episodes per run": _episodes_per_run(health),
             "diverged": [
                 diverged(c, f)
                 for c, f in zip(health["diverged"], health["first_divergence"], strict=True)
@@ -230,17 +225,13 @@ def data_section(store: ResultsStore, health: pd.DataFrame) -> Section:
     seeds = frame.groupby(["env", "agent", "label"])["seed"].unique()
     overview = pd.DataFrame(
         {
-            "world": health["env"],
-            "curve": health["label"].map(display_name),
+            **_curve_columns(health),
             "runs": health["runs"],
             "seeds": [
                 compress_ints(sorted(seeds[key]))
                 for key in zip(health["env"], health["agent"], health["label"], strict=True)
             ],
-            "episodes per run": [
-                _span(a, b)
-                for a, b in zip(health["min_episodes"], health["max_episodes"], strict=True)
-            ],
+            "episodes per run": _episodes_per_run(health),
         }
     )
     n_runs = int(health["runs"].sum())
@@ -248,8 +239,17 @@ def data_section(store: ResultsStore, health: pd.DataFrame) -> Section:
     return Section("Data", [Text(text), Table(overview)])
 
 
-def _span(lo: int, hi: int) -> str:
-    return str(hi) if lo == hi else f"{lo}-{hi}"
+def _curve_columns(table: pd.DataFrame) -> dict[str, pd.Series]:
+    """The first columns of every per-curve table the reader sees: world and curve name."""
+    return {"world": table["env"], "curve": table["label"].map(display_name)}
+
+
+def _episodes_per_run(health: pd.DataFrame) -> list[str]:
+    """'120', or '90-120' when the runs of a curve have different lengths."""
+    return [
+        str(hi) if lo == hi else f"{lo}-{hi}"
+        for lo, hi in zip(health["min_episodes"], health["max_episodes"], strict=True)
+    ]
 
 
 def filmstrip_sections(strips: Sequence[tuple[Path, Path]], out_dir: Path) -> list[Section]:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from analysis.curves import curve_pairs, reached_so_far, run_summary
+from analysis.curves import curve_pairs, curve_rows, reached_so_far, run_summary
 from analysis.load import CURVE
 from analysis.spec import ENVS
 from analysis.stats import a12, bootstrap_ci, holm, mann_whitney, wilson_interval
@@ -83,8 +83,8 @@ def comparison_table(frame: pd.DataFrame, a: str = "nfac", b: str = "cacla") -> 
         labels = runs[["agent", "label"]].drop_duplicates()
         for la in sorted(labels.loc[labels["agent"] == a, "label"]):
             for lb in sorted(labels.loc[labels["agent"] == b, "label"]):
-                x = runs.loc[(runs["agent"] == a) & (runs["label"] == la), "best"].to_numpy()
-                y = runs.loc[(runs["agent"] == b) & (runs["label"] == lb), "best"].to_numpy()
+                x = curve_rows(runs, a, la)["best"].to_numpy()
+                y = curve_rows(runs, b, lb)["best"].to_numpy()
                 u, p = mann_whitney(x, y)
                 better = a12(y, x) if ENVS[env].lower_is_better else a12(x, y)
                 rows.append(
