@@ -85,7 +85,21 @@ def load_store(paths: PathLike | Iterable[PathLike]) -> ResultsStore:
 
 
 def load_results(paths: PathLike | Iterable[PathLike]) -> pd.DataFrame:
-    """The tidy results frame (one row per run and episode, with `label` and `best`)."""
+    """The tidy results frame of a campaign (or runs, Parquet files, globs): one row per run and
+    episode, every file checked and combined. For example::
+
+        from analysis import load_results
+
+        frame = load_results("runs/quick")  # a directory, files, or a list of either
+        frame.groupby(["env", "label", "episode"])["best"].median()  # Figure 2's median lines
+
+    Columns, in this order: ``env``, ``agent``, ``label`` (the curve: the agent, or
+    ``"agent (variant)"``), ``seed`` (these four name a run), ``episode`` (1 to N, none missing),
+    ``steps`` (Acrobot: steps to reach the goal, Cartpole: steps the pole stayed up), ``goal``
+    (bool), ``best`` (the run's best-so-far steps), ``diverged`` (bool); then whatever else the
+    writer stored (nfac-train: return, critic_error, fitted_iterations, epochs, wall_time).
+    Unusable input raises :class:`ResultsError`; :func:`load_store` adds manifests and tuning.
+    """
     return read_results(find_result_files(_expand(paths)))
 
 
