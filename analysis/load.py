@@ -85,7 +85,21 @@ def load_store(paths: PathLike | Iterable[PathLike]) -> ResultsStore:
 
 
 def load_results(paths: PathLike | Iterable[PathLike]) -> pd.DataFrame:
-    """The tidy results frame (one row per run and episode, with `label` and `best`)."""
+    """The tidy results frame of a campaign (or runs, Parquet files, globs): one row per run and
+    episode, every file checked and combined. For example::
+
+        from analysis import load_results
+
+        frame = load_results("runs/quick")  # a directory, files, or a list of either
+        frame.groupby(["env", "label", "episode"])["best"].median()  # Figure 2's median lines
+
+    Columns, in this order: ``env``, ``agent``, ``label`` (the curve: the agent, or
+    ``"agent (variant)"``), ``seed`` (these four name a run), ``episode`` (1 to N, none missing),
+    ``steps`` (Acrobot: steps to reach the goal, Cartpole: steps the pole stayed up), ``goal``
+    (bool), ``best`` (the run's best-so-far steps), ``diverged`` (bool); then whatever else the
+    writer stored (nfac-train: return, critic_error, fitted_iterations, epochs, wall_time).
+    Unusable input raises :class:`ResultsError`; :func:`load_store` adds manifests and tuning.
+    """
     return read_results(find_result_files(_expand(paths)))
 
 
@@ -307,13 +321,18 @@ def _run_text(row: pd.Series) -> str:
     return f"run (agent={row['agent']}, env={row['env']}, seed={row['seed']}{label})"
 
 
+def _files_holding(rows: pd.DataFrame, files: list[Path]) -> str:
+    """The files the rows were read from, each once, for an error message."""
+    return " and ".join(str(files[i]) for i in dict.fromkeys(rows["_file"]))
+
+
 def _check_duplicates(frame: pd.DataFrame, files: list[Path]) -> None:
     dup = frame.duplicated(RUN + ["episode"], keep=False)
     if not dup.any():
         return
     first = frame[dup].iloc[0]
     same = frame[dup].loc[lambda d: (d[RUN + ["episode"]] == first[RUN + ["episode"]]).all(axis=1)]
-    where = " and ".join(str(files[i]) for i in dict.fromkeys(same["_file"]))
+    where = _files_holding(same, files)
     raise ResultsError(
         f"{where}: duplicate rows for {_run_text(first)} episode {first['episode']} "
         f"({int(dup.sum())} duplicated rows in all); the same run is stored twice — "
@@ -330,7 +349,7 @@ def _check_episodes(frame: pd.DataFrame, files: list[Path]) -> None:
     key = bad.index[0]
     row = pd.Series(dict(zip(RUN, key, strict=True)))
     rows = frame[(frame[RUN] == row[RUN]).all(axis=1)]
-    where = " and ".join(str(files[i]) for i in dict.fromkeys(rows["_file"]))
+    where = _files_holding(rows, files)
     lo, hi, n = bad.iloc[0]
     raise ResultsError(
         f"{where}: {_run_text(row)} holds {n} episodes between {lo} and {hi}, not every episode "
