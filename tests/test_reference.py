@@ -1,0 +1,126 @@
+"""The batched engine (nfac/loop.py) held to the one-page references (nfac/reference/): the same
+seed gives the same per-episode results, alone and inside a population.
+
+Engine and reference are independent implementations of the same arithmetic in another order
+(hand-written backprop against autograd, the compiled kernel's own exp against torch's, a folded
+output layer against A (2s - 1) W2 + b2), so their floats agree to the last bits, not bitwise.
+The integer columns and flags must be equal, the floats (return, critic_error) within RTOL.
+"""
+
+import dataclasses
+import functools
+import importlib
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from nfac.config import compose
+from nfac.fit import resolve_backend
+from nfac.loop import COLUMNS, PopulationRun
+
+# Measured on these cases: at most ~2e-12 relative (last bits grown through the fits and, on
+# Acrobot, its chaotic dynamics); up to ~3e-9 on other seeds. A change to the algorithm (another
+# gamma, a missed update, a number drawn from the wrong stream) moves them by 1e-4 or more.
+RTOL = 1e-8
+EXACT = ["agent", "env", "seed", "episode", "steps", "goal", "best", "fitted_iterations",
+         "epochs", "diverged"]  # fmt: skip
+FLOAT = ["return", "critic_error"]
+SEED = 5  # alone, and the middle seed of a population of 3
+
+# Small settings keep each case to a second or two. The agreement lasts a number of episodes,
+# not forever: iRprop- moves a weight by a whole step whatever its gradient's size, so where a
+# gradient is 0 up to rounding (a hidden unit saturated on every sample: sigmoid(z) is 1 - 1e-16
+# in one implementation and 1 in the other), the two can step it differently, and from then on
+# they train different (equally valid) agents. For NFAC on Cartpole with these settings the first
+# parting came at episodes 2-13 depending on the seed (13 for seed 5; Acrobot: none in 12, any
+# seed of 0-7). CACLA has no such sign rule: it agreed for 100 episodes (default preset).
+CASES = {
+    "nfac": ("episodes=8", "agent.actor_epochs=50", "agent.critic_epochs=50",
+             "agent.fitted_iterations=3"),
+    "cacla": ("episodes=6",),
+}  # fmt: skip
+
+
+@functools.cache
+def reference(agent: str, world: str, *overrides: str, seed: int = SEED) -> pd.DataFrame:
+    module = importlib.import_module(f"nfac.reference.{agent}")
+    return module.train(compose(agent, world, f"seed={seed}", "population=1", *overrides))
+
+
+def engine(agent: str, world: str, *overrides: str, population=1, seed=SEED) -> pd.DataFrame:
+    first = seed - population // 2  # ``seed`` in the middle of the population
+    cfg = compose(agent, world, f"seed={first}", f"population={population}", *overrides)
+    df = PopulationRun(dataclasses.replace(cfg, progress=False)).run()
+    return df[df.seed == seed].reset_index(drop=True)
+
+
+def assert_same(ours: pd.DataFrame, theirs: pd.DataFrame) -> None:
+    assert list(ours.columns) == COLUMNS
+    assert len(ours) == len(theirs)
+    for column in EXACT:
+        np.testing.assert_array_equal(ours[column], theirs[column], err_msg=column)
+    for column in FLOAT:
+        np.testing.assert_allclose(ours[column], theirs[column], rtol=RTOL, err_msg=column)
+
+
+def kernel_or_skip(agent: str) -> None:
+    """NFAC's engine on the torch fit path parts from the reference (test_nfac_torch_path)."""
+    if agent == "nfac" and resolve_backend("auto") != "numba":
+        pytest.skip("numba is not available: NFAC's fits run on the torch path")
+
+
+@pytest.mark.parametrize("world", ["acrobot", "cartpole"])
+@pytest.mark.parametrize("agent", ["nfac", "cacla"])
+def test_engine_equals_reference(agent, world):
+    kernel_or_skip(agent)
+    ours = reference(agent, world, *CASES[agent])
+    assert list(ours.episode) == list(range(1, int(CASES[agent][0].split("=")[1]) + 1))
+    assert_same(ours, engine(agent, world, *CASES[agent]))
+    if agent == "nfac":  # the fits really ran
+        assert (ours.epochs > 0).all() and (ours.fitted_iterations > 0).all()
+
+
+@pytest.mark.parametrize(("agent", "world"), [("nfac", "cartpole"), ("cacla", "acrobot")])
+def test_a_seed_inside_a_population_of_3_equals_the_reference(agent, world):
+    kernel_or_skip(agent)
+    ours = reference(agent, world, *CASES[agent])
+    assert_same(ours, engine(agent, world, *CASES[agent], population=3))
+
+
+@pytest.mark.parametrize("world", ["acrobot", "cartpole"])
+def test_cacla_as_the_original_code_ran_equals_reference(world):
+    """Every CACLA switch as preset=original sets it: the per-decision discount, per-connection
+    rates, clipped derivatives, LeCun units; z-scored and time inputs (Acrobot), CACLA+Var
+    (Cartpole)."""
+    case = ("preset=original", "episodes=6")
+    assert_same(reference("cacla", world, *case), engine("cacla", world, *case))
+
+
+@pytest.mark.parametrize(
+    ("agent", "overrides", "message"),
+    [
+        ("nfac", ["agent.rprop=fann"], "rprop=fann not covered by the reference"),
+        ("nfac", ["preset=original"], "not covered by the reference"),
+        ("nfac", ["agent.lecun=true"], "lecun=True not covered"),
+        ("nfac", ["population=2"], "population=1"),
+        ("cacla", ["population=2"], "population=1"),
+    ],
+)
+def test_what_the_reference_does_not_cover_is_refused(agent, overrides, message):
+    module = importlib.import_module(f"nfac.reference.{agent}")
+    with pytest.raises(ValueError, match=message):
+        module.train(compose(agent, "cartpole", "episodes=1", "population=1", *overrides))
+
+
+@pytest.mark.xfail(strict=True, reason="engine bug: NFAC's torch fit path steps on rounding noise")
+def test_nfac_torch_path():
+    """Where no explored action did better than expected, every actor target is the actor's own
+    output and the update should leave the actor as it is. The torch path takes those targets
+    from the outputs computed while acting (a [1, 1, in] batch) and fits on a [1, N, in] batch:
+    the two differ in the last bit here and there, and iRprop-, following signs only, turns that
+    noise into whole steps of 0.1 (episode 2 of seed 0: the actor moved where the kernel's,
+    whose outputs are bitwise the same both times, stayed). Expected to fail until fixed."""
+    case = (*CASES["nfac"][1:], "episodes=3", "agent.fit_backend=torch")
+    ours = reference("nfac", "acrobot", *case, seed=0)
+    assert_same(ours, engine("nfac", "acrobot", *case, seed=0))
