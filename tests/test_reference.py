@@ -88,6 +88,15 @@ def test_a_seed_inside_a_population_of_3_equals_the_reference(agent, world):
     assert_same(ours, engine(agent, world, *CASES[agent], population=3))
 
 
+def test_nfac_switches_equal_reference():
+    """NFAC's switches the reference covers, each away from its default."""
+    switches = ("agent.discount=per_decision", "agent.actor_on_nonpositive=false",
+                "agent.critic_from_scratch=false", "agent.persist_actor_rprop=true")  # fmt: skip
+    kernel_or_skip("nfac")
+    case = (*CASES["nfac"][1:], "episodes=5", *switches)
+    assert_same(reference("nfac", "acrobot", *case), engine("nfac", "acrobot", *case))
+
+
 @pytest.mark.parametrize("world", ["acrobot", "cartpole"])
 def test_cacla_as_the_original_code_ran_equals_reference(world):
     """Every CACLA switch as preset=original sets it: the per-decision discount, per-connection
@@ -95,6 +104,14 @@ def test_cacla_as_the_original_code_ran_equals_reference(world):
     (Cartpole)."""
     case = ("preset=original", "episodes=6")
     assert_same(reference("cacla", world, *case), engine("cacla", world, *case))
+
+
+@pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning")
+def test_a_diverging_cacla_is_frozen_at_the_same_episode():
+    case = ("episodes=8", "agent.alpha_actor=1000", "agent.alpha_critic=1000")
+    ours = reference("cacla", "cartpole", *case)
+    assert ours.diverged.iloc[-1] and not ours.diverged.iloc[:-1].any() and len(ours) < 8
+    assert_same(ours, engine("cacla", "cartpole", *case))
 
 
 @pytest.mark.parametrize(

@@ -57,9 +57,10 @@ def with_slope(value: torch.Tensor, z: torch.Tensor, slope: torch.Tensor) -> tor
 
 
 def net(params: list, x: torch.Tensor, squash: bool, cfg) -> torch.Tensor:
-    """Hidden units tanh(z / 2), or LeCun's sqrt 3 tanh(0.6585 z), computed as A (2 sigmoid(k z)
-    - 1) as the engine computes them; a tanh or a linear output. With ``clip_derivative``, tanh
-    derivatives are taken at values clipped to +-0.98."""
+    """Hidden units tanh(z / 2), or LeCun's sqrt 3 tanh(0.6585 z); a tanh output (the actor) or a
+    linear one (the critic). A hidden unit A tanh(k z / 2) is computed as the engine computes it,
+    A (2 sigmoid(k z) - 1), so that both round alike. With ``clip_derivative``, tanh derivatives
+    are taken at values clipped to +-0.98 (FANN's rule, which keeps saturated units learning)."""
     w1, b1, w2, b2 = params
     gain, k = (LECUN_GAIN, 2 * LECUN_SLOPE) if cfg.lecun else (1.0, 1.0)
     z = k * (x @ w1 + b1)
@@ -75,6 +76,7 @@ def net(params: list, x: torch.Tensor, squash: bool, cfg) -> torch.Tensor:
 
 
 def sgd_step(params: list, loss: torch.Tensor, rate: float) -> None:
+    """p <- p - rate d loss / dp for every tensor p of a network."""
     for p in params:
         p.grad = None
     loss.backward()
@@ -91,12 +93,12 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
         raise ValueError("the CACLA reference trains one seed of agent=cacla: population=1")
     started = time.perf_counter()
 
-    # --- random streams: one SeedSequence per seed, spawned into world, exploration, init -------
+    # --- random streams: SeedSequence(seed) spawns the world's, exploration's and init's -------
     world_rng, explore_rng, init_rng = map(
         np.random.default_rng, np.random.SeedSequence(cfg.seed).spawn(3)
     )
     env = gym.make(IDS[cfg.env.name], integrator=cfg.env.integrator)
-    env.np_random = world_rng  # the world's random start (the cartpole's push) from its stream
+    env.np_random = world_rng  # the world's random start (the cartpole's push)
 
     # --- inputs: the observation, optionally z-scored online (Welford) and the time elapsed ----
     count, mean, m2 = 0, np.zeros(4), np.zeros(4)
@@ -130,6 +132,8 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
             # --- act: the action held for decision_each physics steps --------------------------
             with torch.no_grad():
                 u = net(actor, s, True, a).item()
+            # one draw at a time; the engine (nfac/explore.py) buffers 512 at once from the same
+            # generator, the same numbers, as a world explores with one kind of draw only
             if cfg.env.exploration == "epsilon_greedy":  # two uniform draws at every decision
                 explored = explore_rng.random() < a.epsilon
                 replacement = 2 * explore_rng.random() - 1
@@ -159,14 +163,14 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
 
             # --- the actor: toward a, if it did better than expected ---------------------------
             if a.variance:
-                variance = (1 - a.beta) * variance + a.beta * delta**2
-                times = math.ceil(delta / math.sqrt(variance)) if delta > 0 else 0
+                variance = (1 - a.beta) * variance + a.beta * delta * delta
+                times = math.ceil(delta / math.sqrt(variance)) if 0 < delta < math.inf else 0
             else:
                 times = int(delta > 0)
             for _ in range(times):
                 sgd_step(actor, 0.5 * (net(actor, s, True, a) - act).pow(2).sum(), alpha_actor)
 
-            sq_delta, decisions, s = sq_delta + delta**2, decisions + 1, s2
+            sq_delta, decisions, s = sq_delta + delta * delta, decisions + 1, s2
             finite = all(p.isfinite().all() for p in actor + critic)
             diverged = not (math.isfinite(delta) and finite)
             over = over or diverged  # a diverged agent is frozen: its episode ends here

@@ -123,6 +123,8 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
         while not over:
             with torch.no_grad():
                 u = net(actor, torch.from_numpy(s), True).item()
+            # one draw at a time; the engine (nfac/explore.py) buffers 512 at once from the same
+            # generator, the same numbers, as a world explores with one kind of draw only
             if cfg.env.exploration == "epsilon_greedy":  # two uniform draws at every decision
                 explored = explore_rng.random() < a.epsilon
                 replacement = 2 * explore_rng.random() - 1
