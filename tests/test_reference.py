@@ -19,22 +19,26 @@ from nfac.config import compose
 from nfac.fit import resolve_backend
 from nfac.loop import COLUMNS, PopulationRun
 
-# Measured on these cases: at most ~2e-12 relative (last bits grown through the fits and, on
-# Acrobot, its chaotic dynamics); up to ~3e-9 on other seeds. A change to the algorithm (another
-# gamma, a missed update, a number drawn from the wrong stream) moves them by 1e-4 or more.
+# Measured on these cases: at most 2.2e-12 relative (last bits grown through the fits and, on
+# Acrobot, its chaotic dynamics); up to ~3e-9 on other seeds. A change to the algorithm moves them
+# by far more: gamma 0.99 -> 0.989 in a reference alone, by 2e-3 or more (tried).
 RTOL = 1e-8
 EXACT = ["agent", "env", "seed", "episode", "steps", "goal", "best", "fitted_iterations",
          "epochs", "diverged"]  # fmt: skip
 FLOAT = ["return", "critic_error"]
 SEED = 5  # alone, and the middle seed of a population of 3
 
-# Small settings keep each case to a second or two. The agreement lasts a number of episodes,
-# not forever: iRprop- moves a weight by a whole step whatever its gradient's size, so where a
-# gradient is 0 up to rounding (a hidden unit saturated on every sample: sigmoid(z) is 1 - 1e-16
-# in one implementation and 1 in the other), the two can step it differently, and from then on
-# they train different (equally valid) agents. For NFAC on Cartpole with these settings the first
-# parting came at episodes 2-13 depending on the seed (13 for seed 5; Acrobot: none in 12, any
-# seed of 0-7). CACLA has no such sign rule: it agreed for 100 episodes (default preset).
+# Small settings keep each case to a second or two, and the agreement lasts some episodes only
+# (which is why these are few, and the seed a fixed one):
+# - NFAC: iRprop- moves a weight by a whole step however small its gradient, so where a gradient
+#   is 0 up to rounding (a hidden unit saturated on every sample: sigmoid(z) is 1 - 1e-16 in one
+#   implementation and 1 in the other), the two can step it differently, and from then on they
+#   train different, equally valid, agents. On Cartpole with these settings, seeds 0-7 first
+#   parted at episodes 11, 2, -, -, 12, 13, 6, 3 (-: not within 15); on Acrobot, not within 12.
+# - CACLA: no sign rule; the default preset agreed for 10 episodes on seeds 0-7 (and seed 0 for
+#   30 on Acrobot, 100 on Cartpole). With preset=original, Acrobot's chaotic dynamics amplify the
+#   last bits of its actions episode after episode: seeds 0-7 parted (beyond 1e-6) at episodes
+#   -, 2, 6, 6, 9, -, -, 10 (-: not within 10).
 CASES = {
     "nfac": ("episodes=8", "agent.actor_epochs=50", "agent.critic_epochs=50",
              "agent.fitted_iterations=3"),
