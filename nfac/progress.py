@@ -3,14 +3,21 @@
 On a terminal: a tqdm bar (tqdm's ``disable=None`` turns it off when stderr is not a TTY). Piped,
 redirected or under SLURM: no bar frames at all, but a plain log line every ``LOG_EVERY`` seconds
 (through ``logging``, so Hydra also writes it to the run's own log file).
+
+``Progress`` is fed by the loop that does the work (``nfac-train``); ``PolledBar`` polls work
+done in other processes (a campaign's chunks, a study's workers), which cannot reach the bar.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import threading
 import time
+from collections.abc import Callable
 
 from tqdm import tqdm
+from tqdm.contrib.logging import logging_redirect_tqdm
 
 LOG_EVERY = 60.0  # seconds between plain progress lines when there is no terminal
 
@@ -83,3 +90,59 @@ class Progress:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+class PolledBar:
+    """A ``Progress`` whose count is polled: ``poll()`` returns ``(done, note)`` from what the
+    workers leave behind (progress files, a study's storage), read every ``every`` seconds in a
+    thread and on ``refresh()``. Disabled, it polls nothing (the storage may be remote)."""
+
+    def __init__(
+        self,
+        total: int,
+        desc: str,
+        poll: Callable[[], tuple[int, str]],
+        enabled: bool = True,
+        logger: logging.Logger | None = None,
+        every: float = 1.0,
+        unit: str = "ep",
+        noun: str = "agent-episodes",
+    ):
+        self.poll, self.enabled, self.every = poll, enabled, every
+        done, text = poll() if enabled else (0, "")
+        # what was done before this session is the bar's start, so its rate and ETA are this
+        # session's
+        self.bar = Progress(total, desc, enabled, logger, initial=done, unit=unit, noun=noun)
+        self.bar.note(text)
+        self._lock = threading.Lock()  # the poller and the caller's refresh() share the bar
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+        self._redirect = logging_redirect_tqdm()
+
+    def refresh(self) -> None:
+        if not self.enabled:
+            return
+        with self._lock:
+            done, text = self.poll()
+            self.bar.note(text)
+            self.bar.update(max(0, done - self.bar.n))
+
+    def _loop(self) -> None:
+        while not self._stop.wait(self.every):
+            with contextlib.suppress(Exception):  # a busy storage, a file being replaced
+                self.refresh()
+
+    def __enter__(self) -> PolledBar:
+        if self.enabled:
+            self._redirect.__enter__()  # log lines above the bar, not through it
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.enabled:
+            self._stop.set()
+            self._thread.join()
+            self.refresh()
+        self.bar.close()
+        if self.enabled:
+            self._redirect.__exit__(*exc)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from typing import NoReturn
 
@@ -27,6 +27,15 @@ def fail(prog: str, message: str, code: int = BAD_INPUT) -> NoReturn:
         raise sys.exception()
     print(f"{prog}: error: {message}", file=sys.stderr)
     sys.exit(code)
+
+
+def failed(prog: str, summary: str, details: Iterable[str] = ()) -> NoReturn:
+    """A run that went wrong part-way (failed chunks, dead workers): ``prog: summary``, a line per
+    detail, exit 1. What finished is kept; the message says how to go on."""
+    print(f"{prog}: {summary}", file=sys.stderr)
+    for line in details:
+        print(f"  {line}", file=sys.stderr)
+    sys.exit(FAILED)
 
 
 def interrupted(prog: str, kept: str) -> NoReturn:

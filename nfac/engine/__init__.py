@@ -7,4 +7,5 @@
 - :mod:`nfac.engine.nets`: the stacked ``[P, D]`` networks
 - :mod:`nfac.engine.buffer`, :mod:`nfac.engine.explore`, :mod:`nfac.engine.inputs`: episodes,
   each agent's random streams and exploration, what an agent sees
+- :mod:`nfac.engine.threads`: one compute thread per worker process
 """

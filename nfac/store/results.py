@@ -1,4 +1,5 @@
-"""The results store: tidy Parquet written atomically, and a manifest of provenance beside it."""
+"""The results store: tidy Parquet, JSON and text written atomically (``atomic_write``, the one
+atomic writer), and a manifest of provenance beside them."""
 
 from __future__ import annotations
 
@@ -63,16 +64,29 @@ def write_parquet(df: pd.DataFrame, path: str | Path) -> None:
     atomic_write(Path(path), lambda tmp: df.to_parquet(tmp, index=False))
 
 
-def write_json(obj: Any, path: str | Path) -> None:
-    def write(tmp):
-        Path(tmp).write_text(json.dumps(obj, indent=2, sort_keys=True, default=str) + "\n")
+def write_text(text: str, path: str | Path) -> None:
+    atomic_write(Path(path), lambda tmp: Path(tmp).write_text(text))
 
-    atomic_write(Path(path), write)
+
+def write_json(obj: Any, path: str | Path) -> None:
+    write_text(json.dumps(obj, indent=2, sort_keys=True, default=str) + "\n", path)
 
 
 def config_hash(config: dict) -> str:
     """SHA-256 of the canonical JSON of a resolved config."""
     return hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def differences(a: Any, b: Any, prefix: str = "") -> list[tuple[str, Any, Any]]:
+    """Where two resolved configs differ (what ``config_hash`` only tells apart): ``(dotted key,
+    a's value, b's value)`` for each differing leaf, keys in sorted order; a key one side lacks
+    has the value ``None`` there."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        found = []
+        for key in sorted(set(a) | set(b), key=str):
+            found += differences(a.get(key), b.get(key), f"{prefix}{key}.")
+        return found
+    return [] if a == b else [(prefix.rstrip("."), a, b)]
 
 
 def _cpu() -> dict[str, Any]:
