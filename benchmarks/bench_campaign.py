@@ -41,7 +41,7 @@ from omegaconf import OmegaConf
 from nfac.campaign import Campaign, define, run_campaign
 from nfac.config import from_dict
 from nfac.engine.population import PopulationRun
-from nfac.workers import limit_threads
+from nfac.engine.threads import limit_threads
 
 MAX_STEPS = 500
 
@@ -134,7 +134,10 @@ def campaign_once(checkout: Path, out: str, seeds: int, episodes: list[int], wor
     code = (
         "import sys, nfac.config, conf; assert nfac.config.__file__.startswith(sys.argv[1]); "
         "assert conf.__file__.startswith(sys.argv[1]); "
-        "sys.argv = ['nfac-campaign'] + sys.argv[2:]; from nfac.campaign import main; main()"
+        "sys.argv = ['nfac-campaign'] + sys.argv[2:]; import importlib.util as u; "
+        # REF may predate nfac/cli/campaign.py
+        "m = 'nfac.cli.campaign' if u.find_spec('nfac.cli.campaign') else 'nfac.campaign'; "
+        "__import__(m, fromlist=['main']).main()"
     )
     env = dict(os.environ, PYTHONPATH=str(checkout))
     before = resource.getrusage(resource.RUSAGE_CHILDREN)

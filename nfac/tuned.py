@@ -48,16 +48,3 @@ def read_tuned(path: str | Path, setting: str = "tuned") -> tuple[dict[str, Any]
     if not isinstance(settings, dict) or not all(isinstance(k, str) for k in settings):
         raise ConfigError(f"{setting}={path} must hold agent settings (a mapping of names)")
     return settings, {"path": str(path), "sha256": hashlib.sha256(data).hexdigest()}
-
-
-def agent_overrides(overrides: list[str]) -> list[str]:
-    """Agent settings given on the command line (``agent.actor_epochs=300``): they win over a
-    tuned file."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    names = []
-    for o in OverridesParser.create().parse_overrides(list(overrides)):
-        key = o.key_or_group
-        if key.startswith("agent.") and not o.is_delete():
-            names.append(key.removeprefix("agent."))
-    return names

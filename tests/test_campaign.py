@@ -15,12 +15,12 @@ import pytest
 from hydra import compose, initialize_config_module
 
 from analysis.load import load_store
-from nfac import workers
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
+from nfac.campaign import worker as workers
 from nfac.config import AgentConfig, EnvConfig, TrainConfig, from_dict
 from nfac.engine.population import COLUMNS, PopulationRun
 
-CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
+CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
 SMALL_NFAC = dict(actor_epochs=100, critic_epochs=100, fitted_iterations=3)
 # the quick campaign's own overrides replaced by small NFAC caps

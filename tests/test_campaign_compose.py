@@ -9,11 +9,11 @@ import pandas as pd
 import pytest
 
 from nfac.campaign import Campaign, CampaignError, run_campaign
-from nfac.campaign_changes import explain, growth
+from nfac.campaign.directory import explain, growth
 from nfac.config import AgentConfig, EnvConfig, TrainConfig
 from nfac.engine.population import COLUMNS
 
-CAMPAIGN = [sys.executable, "-c", "from nfac.campaign import main; main()"]
+CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 TINY = [
     "campaign=quick",
     "preset=default",  # the dataclass defaults the reference configs hold

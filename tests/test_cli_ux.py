@@ -12,8 +12,8 @@ from nfac.store.policy import load
 
 COMMANDS = {
     "nfac-train": "from nfac.cli.train import main; main()",
-    "nfac-tune": "from nfac.tune import main; main()",
-    "nfac-campaign": "from nfac.campaign import main; main()",
+    "nfac-tune": "from nfac.cli.tune import main; main()",
+    "nfac-campaign": "from nfac.cli.campaign import main; main()",
 }
 
 

@@ -22,15 +22,16 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from nfac import campaign as campaign_module
 from nfac import tune
 from nfac.campaign import Campaign, define, run_campaign
+from nfac.campaign.worker import chunk_problem, paths
+from nfac.cli import campaign as campaign_module
 from nfac.cli import train as cli
+from nfac.cli import tune as tune_cli
 from nfac.config import AgentConfig, ConfigError, EnvConfig, TrainConfig
 from nfac.store.results import umask, write_json
-from nfac.workers import chunk_problem, paths
 
-MAINS = {"nfac-train": cli.main, "nfac-campaign": campaign_module.main, "nfac-tune": tune.main}
+MAINS = {"nfac-train": cli.main, "nfac-campaign": campaign_module.main, "nfac-tune": tune_cli.main}
 TINY_CAMPAIGN = [
     "campaign.agents=[random]",
     "campaign.worlds=[cartpole]",

@@ -20,7 +20,6 @@ from omegaconf import OmegaConf
 from optuna.trial import TrialState
 
 from nfac.cli.train import compose_train
-from nfac.search_space import SpaceError, load_space, parse_space
 from nfac.tune import (
     VOID,
     TuneError,
@@ -33,8 +32,9 @@ from nfac.tune import (
     tune_config,
     with_agent,
 )
+from nfac.tune.space import SpaceError, load_space, parse_space
 
-TUNE = [sys.executable, "-c", "from nfac.tune import main; main()"]
+TUNE = [sys.executable, "-c", "from nfac.cli.tune import main; main()"]
 # CACLA on Cartpole is the cheap pair. alpha_critic 1e6 makes every critic blow up in episode 2;
 # gamma 1.5 is outside the space (enqueued by hand) and invalid: the trial fails.
 SPACE = {

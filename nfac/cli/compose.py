@@ -1,5 +1,6 @@
 """Composing ``conf/`` into a run's config: the one path the commands and ``nfac.config.compose``
-share, so that Python and the command line give the same run."""
+share, so that Python and the command line give the same run; and which agent settings a command
+line gives (they win over a tuned file, and ``nfac-tune`` holds them fixed)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,10 @@ from typing import Any
 from hydra import compose as hydra_compose
 from hydra import initialize_config_module
 from hydra.core.global_hydra import GlobalHydra
+from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
-from nfac.tuned import agent_overrides, apply_tuned
+from nfac.tuned import apply_tuned
 
 
 def compose_plain(overrides: list[str], config_name: str = "train") -> dict[str, Any]:
@@ -23,3 +25,14 @@ def compose_plain(overrides: list[str], config_name: str = "train") -> dict[str,
             cfg = hydra_compose(config_name, overrides=list(overrides))
     plain, _ = apply_tuned(OmegaConf.to_container(cfg, resolve=True), agent_overrides(overrides))
     return plain
+
+
+def agent_overrides(overrides: list[str]) -> list[str]:
+    """Agent settings given on the command line (``agent.actor_epochs=300``): they win over a
+    tuned file."""
+    names = []
+    for o in OverridesParser.create().parse_overrides(list(overrides)):
+        key = o.key_or_group
+        if key.startswith("agent.") and not o.is_delete():
+            names.append(key.removeprefix("agent."))
+    return names

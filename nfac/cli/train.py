@@ -13,6 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from nfac import checks
 from nfac.cli import completion
+from nfac.cli.compose import agent_overrides
 from nfac.cli.errors import user_errors
 from nfac.cli.preflight import preflight
 from nfac.config import ConfigError, TrainConfig, compose_plain, from_dict
@@ -20,7 +21,7 @@ from nfac.engine.population import PopulationRun
 from nfac.progress import Progress
 from nfac.store import policy
 from nfac.store.results import manifest, write_json, write_parquet
-from nfac.tuned import agent_overrides, apply_tuned
+from nfac.tuned import apply_tuned
 
 PROG = "nfac-train"
 RESULTS = ("results.parquet", "manifest.json")

@@ -21,23 +21,19 @@ import yaml
 from optuna.trial import FrozenTrial, TrialState
 
 from nfac.config import AgentConfig, TrainConfig
-from nfac.store.results import atomic_write, provenance, write_json
-from nfac.tune import (
-    OBJECTIVE,
-    VOID,
-    TuneConfig,
-    counted,
-    evaluate,
-    outcome,
-    storage_text,
-    with_agent,
-)
+from nfac.store.results import provenance, write_json, write_text
+from nfac.tune.config import TuneConfig, storage_text
+from nfac.tune.objective import OBJECTIVE, evaluate, outcome, with_agent
+from nfac.tune.study import VOID, counted
 
 PLOTS = ("optimization_history", "param_importances", "parallel_coordinate", "intermediate_values")
 
 
-def finish(cfg: TuneConfig, study: optuna.Study, seconds: float) -> dict[str, Any]:
-    """Re-evaluate, export, plot and summarise; returns the summary."""
+def finish(
+    cfg: TuneConfig, study: optuna.Study, seconds: float, failed_workers: list[str] | None = None
+) -> dict[str, Any]:
+    """Re-evaluate, export, plot and summarise; returns the summary. ``failed_workers``: this
+    session's worker processes that died (``worker 1 exit code 1``), recorded in the summary."""
     results = reevaluate(cfg, study)
     chosen = _choose(cfg, study, results)
     exported: dict[str, Any] = {}
@@ -45,8 +41,7 @@ def finish(cfg: TuneConfig, study: optuna.Study, seconds: float) -> dict[str, An
         trial, fresh = chosen
         path = export_path(cfg)
         if path is not None:  # export=null: no file
-            text = tuned_yaml(cfg, study, trial, fresh)
-            atomic_write(path, lambda tmp, text=text: Path(tmp).write_text(text))
+            write_text(tuned_yaml(cfg, study, trial, fresh), path)
         exported = {
             "trial": trial.number,
             "tuning_score": trial.value,
@@ -54,7 +49,9 @@ def finish(cfg: TuneConfig, study: optuna.Study, seconds: float) -> dict[str, An
             "path": str(path) if path else None,
             "settings": tuned_settings(cfg, trial),
         }
-    summary = _summary(cfg, study, results, exported, save_plots(study, cfg.out / "plots"), seconds)
+    plots = save_plots(study, cfg.out / "plots")
+    summary = _summary(cfg, study, results, exported, plots, seconds)
+    summary["failed_workers"] = list(failed_workers or [])
     write_json(summary, cfg.out / "tuning_summary.json")
     return summary
 

@@ -16,6 +16,7 @@ import time
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import pandas as pd
 import pyarrow as pa
@@ -23,6 +24,7 @@ import pyarrow.parquet as pq
 
 from nfac.config import from_dict
 from nfac.engine.population import PopulationRun
+from nfac.engine.threads import limit_threads
 from nfac.store import checkpoint
 from nfac.store.results import atomic_write, config_hash, write_json
 
@@ -73,25 +75,21 @@ def seed_text(seeds: tuple[int, ...]) -> str:
     return f"seed {lo}" if lo == hi else f"seeds {lo}-{hi}"
 
 
-def paths(root: Path, name: str) -> tuple[Path, Path, Path]:
+class ChunkFiles(NamedTuple):
+    """A chunk's files in the campaign directory."""
+
+    results: Path  # chunks/<name>.parquet: the chunk is done once this exists
+    checkpoint: Path  # checkpoints/<name>.npz, while it runs
+    progress: Path  # checkpoints/<name>.progress.json: its agent-episodes, for the parent's bar
+
+
+def paths(root: Path, name: str) -> ChunkFiles:
     """A chunk's results, checkpoint and progress files."""
-    return (
+    return ChunkFiles(
         root / "chunks" / f"{name}.parquet",
         root / "checkpoints" / f"{name}.npz",
         root / "checkpoints" / f"{name}.progress.json",
     )
-
-
-def limit_threads() -> None:
-    """One thread per worker: populations are parallel over agents, workers over chunks.
-
-    The environment variables reach libraries that start later; torch is capped directly (and
-    again by ``PopulationRun.run`` from ``cfg.threads``)."""
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-        os.environ[var] = "1"
-    import torch
-
-    torch.set_num_threads(1)
 
 
 def run_chunk(
@@ -107,21 +105,21 @@ def run_chunk(
         limit_threads()
         if parent == os.getpid():  # joblib runs a single job (n_jobs=1) in the campaign itself
             parent = None
-        out, ckpt, note = paths(Path(root), chunk.name)
-        run = _restore(chunk, ckpt, result)
+        files = paths(Path(root), chunk.name)
+        run = _restore(chunk, files.checkpoint, result)
         done = int(run.episodes.sum())
         result.resumed_at = int(run.episodes.min())
-        progress = _Progress(note, done, parent)
+        progress = _Progress(files.progress, done, parent)
         while not run.finished:
             # every agent stops at the next multiple of checkpoint_every, then the run is saved
             low = int(run.episodes[~run.done].min())
             run.run(progress, until=(low // checkpoint_every + 1) * checkpoint_every)
             if not run.finished:
-                atomic_write(ckpt, lambda tmp: checkpoint.save(run, tmp))
+                atomic_write(files.checkpoint, lambda tmp: checkpoint.save(run, tmp))
         df = run.frame()
-        write_chunk(df, out, chunk)
-        ckpt.unlink(missing_ok=True)
-        note.unlink(missing_ok=True)
+        write_chunk(df, files.results, chunk)
+        files.checkpoint.unlink(missing_ok=True)
+        files.progress.unlink(missing_ok=True)
         result.agent_episodes = int(run.episodes.sum()) - done
         result.at_goal = int(df.groupby("seed").goal.any().sum())
         result.diverged = int(df.groupby("seed").diverged.any().sum())

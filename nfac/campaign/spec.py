@@ -1,0 +1,181 @@
+"""What a campaign is: named (agent, world) runs, each a resolved ``TrainConfig``, cut into chunks
+of seeds; and ``define``, which composes one from a ``sweeps/campaign/*.yaml`` definition."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from nfac.campaign.worker import Chunk
+from nfac.config import (
+    AGENTS,
+    PRESETS,
+    WORLDS,
+    ConfigError,
+    TrainConfig,
+    compose_plain,
+    from_dict,
+    require,
+)
+from nfac.tuned import apply_tuned
+
+SETTINGS = (
+    *("name", "preset", "seed", "seeds", "agents", "worlds", "episodes", "chunk_size"),
+    "overrides",
+)
+
+
+class CampaignError(ConfigError):
+    """An unusable campaign definition or directory; the message is one line."""
+
+
+def is_int(value: Any) -> bool:
+    """An integer, not a bool (``True`` is an ``int`` to Python, never a seed count)."""
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """Named runs (``"<agent>-<world>"`` -> resolved ``TrainConfig`` as a plain dict) cut into
+    chunks of ``chunk_size`` seeds. ``config()`` is what the directory's hash covers: everything
+    that decides the results and their files, nothing about how they are computed."""
+
+    name: str
+    runs: dict[str, dict]
+    chunk_size: int = 25
+    # seed counts the campaign had before it grew: each growth's new seeds get chunks of their
+    # own, so the chunks (and files) of the earlier seeds stay as they were
+    segments: tuple[int, ...] = ()
+    tuned: dict[str, dict] = field(default_factory=dict)  # run -> the tuned file it used
+
+    @classmethod
+    def of(cls, name: str, configs: list[TrainConfig], chunk_size: int = 25) -> Campaign:
+        """A campaign from plain Python configs (one per agent and world)."""
+        runs = {}
+        for cfg in configs:
+            cfg = dataclasses.replace(cfg, progress=False, threads=1).validate()
+            runs[f"{cfg.agent.name}-{cfg.env.name}"] = dataclasses.asdict(cfg)
+        return cls(name, runs, chunk_size)
+
+    def config(self) -> dict[str, Any]:
+        config = {"name": self.name, "chunk_size": self.chunk_size, "runs": self.runs}
+        return {**config, "tuned": self.tuned} if self.tuned else config
+
+    def seeds(self) -> list[int]:
+        return sorted({s for run in self.runs.values() for s in _seeds(run)})
+
+    def chunks(self) -> list[Chunk]:
+        out = []
+        for key, run in self.runs.items():
+            seeds = _seeds(run)
+            bounds = [b for b in self.segments if b < len(seeds)] + [len(seeds)]
+            width = max(3, len(str(seeds[bounds[0] - 1])))  # the first size names the files
+            start = 0
+            for end in bounds:
+                for i in range(start, end, self.chunk_size):
+                    part = tuple(seeds[i : min(i + self.chunk_size, end)])
+                    name = f"{key}-{part[0]:0{width}d}-{part[-1]:0{width}d}"
+                    out.append(Chunk(name, run, part))
+                start = end
+        return out
+
+
+def _seeds(run: dict) -> list[int]:
+    return list(range(run["seed"], run["seed"] + run["population"]))
+
+
+def _check(ok: bool, name: str, value: Any, allowed: str) -> None:
+    require(ok, name, value, allowed, CampaignError)
+
+
+def define(spec: dict[str, Any]) -> Campaign:
+    """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict).
+
+    Each run's config: the agent's defaults, then per-world defaults, then the ``preset``'s
+    settings (via Hydra's config groups, as ``nfac-train`` composes them), then a tuned file if
+    the overrides name one (``tuned: <path>``), then the definition's ``overrides`` for the
+    agent, then for ``<agent>-<world>``."""
+    unknown = sorted(set(spec) - set(SETTINGS))
+    if unknown:
+        raise CampaignError(f"unknown campaign setting {unknown[0]}; known: {', '.join(SETTINGS)}")
+    name, seed, seeds = spec.get("name"), spec.get("seed", 0), spec.get("seeds")
+    agents, worlds = list(spec.get("agents") or []), list(spec.get("worlds") or [])
+    episodes, overrides = dict(spec.get("episodes") or {}), dict(spec.get("overrides") or {})
+    chunk_size, preset = spec.get("chunk_size", 25), spec.get("preset", "default")
+    _check(preset in PRESETS, "preset", preset, f"one of {', '.join(PRESETS)}")
+    _check(isinstance(name, str) and name.strip() != "", "campaign.name", name, "a name")
+    _check(is_int(seed) and seed >= 0, "campaign.seed", seed, "an integer >= 0")
+    _check(is_int(seeds) and seeds >= 1, "campaign.seeds", seeds, "an integer >= 1")
+    _check(is_int(chunk_size) and chunk_size >= 1, "campaign.chunk_size", chunk_size, ">= 1")
+    _check(bool(agents), "campaign.agents", agents, f"a list of {', '.join(AGENTS)}")
+    _check(bool(worlds), "campaign.worlds", worlds, f"a list of {', '.join(WORLDS)}")
+    for agent in agents:
+        _check(agent in AGENTS, "campaign.agents", agent, f"one of {', '.join(AGENTS)}")
+    for world in worlds:
+        _check(world in WORLDS, "campaign.worlds", world, f"one of {', '.join(WORLDS)}")
+        n = episodes.get(world)
+        _check(is_int(n) and n >= 1, f"campaign.episodes.{world}", n, "an integer >= 1")
+    # keys for agents or worlds left out of this campaign are fine (e.g. campaign.agents=[nfac])
+    keys = {*AGENTS, *(f"{a}-{w}" for a in AGENTS for w in WORLDS)}
+    for key in overrides:
+        _check(key in keys, "campaign.overrides key", key, "an agent or <agent>-<world>")
+
+    configs, tuned = [], {}
+    for agent in agents:
+        for world in worlds:
+            extra = (overrides.get(agent), overrides.get(f"{agent}-{world}"))
+            plain = compose_run(agent, world, *extra, preset=preset)
+            plain.update(seed=seed, population=seeds, episodes=episodes[world])
+            try:
+                plain, record = _tuned(plain, extra)
+                configs.append(from_dict(plain))
+            except ConfigError as e:
+                raise CampaignError(f"run {agent}-{world}: {e}") from None
+            if record:
+                tuned[f"{agent}-{world}"] = record
+    campaign = Campaign.of(name, configs, chunk_size)
+    return dataclasses.replace(campaign, tuned=tuned)
+
+
+def _tuned(plain: dict, extra: tuple[dict | None, ...]) -> tuple[dict, dict | None]:
+    """A run's tuned file (``overrides: {<agent>-<world>: {tuned: <path>}}``) merged in; the
+    agent settings the campaign's overrides give still win."""
+    keep = {k for e in extra if e for k in (e.get("agent") or {})}
+    return apply_tuned(plain, keep, setting="tuned")
+
+
+def compose_run(
+    agent: str, world: str, *overrides: dict | None, preset: str = "default"
+) -> dict[str, Any]:
+    """``conf/train.yaml`` for this agent, world and preset (composed as ``nfac-train`` composes
+    it), with dict overrides merged on top."""
+    merged = compose_plain([f"agent={agent}", f"env={world}", f"preset={preset}"])
+    for extra in overrides:
+        if extra:
+            merged = _merge(merged, extra)
+    return merged
+
+
+def _merge(base: dict[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]:
+    """``extra`` merged into a copy of ``base``: mappings key by key, anything else replaced (as
+    Hydra merges configs). Unknown keys are kept, so that ``from_dict`` names them in one line."""
+    out = copy.deepcopy(base)
+    for key, value in extra.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = _plain(value)
+    return out
+
+
+def _plain(value: Any) -> Any:
+    """Plain dicts and lists (a definition may come as Hydra's ``DictConfig`` and ``ListConfig``,
+    which ``from_dict`` does not take for mappings and lists)."""
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, Sequence) and not isinstance(value, str | bytes):
+        return [_plain(v) for v in value]
+    return copy.deepcopy(value)

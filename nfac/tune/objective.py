@@ -1,0 +1,71 @@
+"""What a trial is scored by: Figure 2 read as one number (docs/tuning.md), from a population of
+tuning seeds trained together."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from envs.tasks import MAX_STEPS, TASKS
+from nfac.config import TrainConfig, from_dict
+from nfac.engine.population import PopulationRun
+
+QUARTILES = (0.25, 0.5, 0.75)  # Figure 2's curves (numpy's linear interpolation, as analysis/)
+OBJECTIVE = "mean over episodes of the quartile and median curves of best-so-far steps"
+
+
+def score(df: pd.DataFrame, world: str, episodes: int, seeds: Sequence[int]) -> float:
+    """Figure 2 as one number: the mean over episodes 1..``episodes`` of its three curves, the
+    quartiles and median over seeds of best-so-far steps (the area under them, normalised).
+
+    Quartiles, not only the median: the paper's claims are quartiles (the episode at which 75% of
+    runs reach the Acrobot goal, or 25% hold the pole), and with a few seeds the median alone is
+    flat until half of them succeed, leaving the sampler nothing to follow. A diverged agent's
+    rows stop where its numbers became NaN; it counts as failing from then on (500 steps on
+    Acrobot, 0 on Cartpole), so a setting is never rewarded for blowing up after a lucky start."""
+    worst = MAX_STEPS if TASKS[world].lower_is_better else 0
+    best = df.pivot(index="episode", columns="seed", values="best").astype(float)
+    best = best.reindex(index=range(1, episodes + 1), columns=list(seeds)).fillna(worst)
+    return float(np.quantile(best.to_numpy(), QUARTILES, axis=1).mean())
+
+
+def outcome(df: pd.DataFrame, world: str, seeds: Sequence[int]) -> dict[str, Any]:
+    """Per-seed facts of a run, kept with its trial: final best, goal reached, divergence."""
+    last = df.groupby("seed").last()
+    lower = TASKS[world].lower_is_better
+    reached = (last.best < MAX_STEPS) if lower else (last.best >= MAX_STEPS)
+    return {
+        "trained_episodes": int(last.episode.max()) if len(last) else 0,
+        "final_best": [int(last.best[s]) if s in last.index else None for s in seeds],
+        "reached_goal": int(reached.sum()),
+        "diverged_seeds": [int(s) for s in last.index[last.diverged.astype(bool)]],
+    }
+
+
+def with_agent(train: TrainConfig, settings: dict[str, Any]) -> TrainConfig:
+    """``train`` with some agent settings replaced, validated."""
+    plain = dataclasses.asdict(train)
+    plain["agent"].update(settings)
+    return from_dict(plain)
+
+
+def evaluate(
+    train: TrainConfig,
+    seeds: Sequence[int],
+    milestones: Sequence[int] | None = None,
+    report: Callable[[float, int, pd.DataFrame], None] | None = None,
+) -> tuple[float, pd.DataFrame]:
+    """Train ``seeds`` as one population and score it; ``report(score, episode, frame)`` is called
+    at each milestone (it may raise ``optuna.TrialPruned`` to stop)."""
+    run = PopulationRun(train, seeds=list(seeds))
+    value, df = float("nan"), None
+    for m in milestones or [train.episodes]:
+        df = run.run(until=m)
+        value = score(df, train.env.name, m, seeds)
+        if report is not None:
+            report(value, m, df)
+    return value, df
