@@ -3,11 +3,12 @@ internal groups, the command's job name and its log file, and no bar frames in a
 
 import subprocess
 import sys
+import time
 
 import pytest
 
 from nfac.cli.completion import run as run_completing
-from nfac.progress import Progress
+from nfac.progress import PolledBar, Progress
 from nfac.store.policy import load
 
 COMMANDS = {
@@ -98,3 +99,22 @@ def test_without_a_terminal_progress_is_a_log_line_a_while(caplog):
     quiet = Progress(100, "x", enabled=False, every=0.0)
     quiet.update(50)
     assert not caplog.records  # progress=false: neither a bar nor lines
+
+
+def test_a_polled_bar_starts_at_what_was_done_and_polls_nothing_when_off():
+    polls = []
+
+    def poll():
+        polls.append(len(polls))
+        return 10 * len(polls), f"runs {len(polls)}/8"
+
+    with PolledBar(100, "campaign", poll, enabled=True, every=0.01) as bar:
+        assert bar.bar.initial == 10  # done before this session: the start, not this rate
+        time.sleep(0.1)
+    assert len(polls) > 2 and bar.bar.n == 10 * len(polls)
+    assert bar.bar.text == f"runs {len(polls)}/8"
+    polls.clear()
+    with PolledBar(100, "campaign", poll, enabled=False, every=0.01) as off:
+        time.sleep(0.05)
+        off.refresh()
+    assert polls == []  # progress=false: no poll (a study's storage may be remote)

@@ -158,6 +158,24 @@ def test_nfac_tune_reports_a_malformed_space_in_one_line(tmp_path):
         load_space("nope")
 
 
+def test_nfac_tune_exits_1_when_a_worker_process_died(tmp_path):
+    fake = (  # the study ran, but worker 1 died: the summary says so, the exit code too
+        "import nfac.cli.tune as command; command.tune = lambda cfg: {'study': 's', "
+        "'trials': {'complete': 0, 'pruned': 0, 'failed': 0, 'budget': 1}, 'best_trial': None, "
+        "'failed_workers': ['worker 1 exit code -9']}; command.main()"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", fake, f"out={tmp_path / 'out'}", "progress=false"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        "nfac-tune: worker 1 exit code -9; rerun the same command to resume"
+    ]
+
+
 # --- the score ----------------------------------------------------------------------------------
 
 
