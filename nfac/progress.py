@@ -139,10 +139,13 @@ class PolledBar:
         return self
 
     def __exit__(self, *exc) -> None:
-        if self.enabled:
-            self._stop.set()
-            self._thread.join()
-            self.refresh()
-        self.bar.close()
-        if self.enabled:
-            self._redirect.__exit__(*exc)
+        try:
+            if self.enabled:
+                self._stop.set()
+                self._thread.join()
+                with contextlib.suppress(Exception):  # the last count never hides an error
+                    self.refresh()
+        finally:
+            self.bar.close()
+            if self.enabled:
+                self._redirect.__exit__(*exc)
