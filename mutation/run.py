@@ -26,12 +26,12 @@ from cosmic_ray.work_item import TestOutcome, WorkerOutcome, WorkResult
 
 ROOT = Path(__file__).resolve().parent.parent
 MODULES = [
-    "nfac/loop.py",  # the engine: rounds, flags, episodes
-    "nfac/agents/nfac.py",
-    "nfac/agents/cacla.py",
-    "nfac/fit.py",
-    "nfac/rprop.py",
-    "nfac/explore.py",
+    "nfac/engine/population.py",  # the engine: rounds, flags, episodes
+    "nfac/engine/agents/nfac.py",
+    "nfac/engine/agents/cacla.py",
+    "nfac/engine/fit.py",
+    "nfac/engine/rprop.py",
+    "nfac/engine/explore.py",
     "envs/tasks.py",  # the worlds' rules
     "analysis/keynumbers.py",  # the key numbers
 ]

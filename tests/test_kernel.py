@@ -1,6 +1,6 @@
-"""The compiled fit kernel (nfac/kernel.py) against the torch path, and the engine's promises on
-it: a seed alone equals it inside a population bit for bit, on any number of threads; runs
-pickle without compiled objects and resume; the torch path stays available."""
+"""The compiled fit kernel (nfac/engine/kernel.py) against the torch path, and the engine's
+promises on it: a seed alone equals it inside a population bit for bit, on any number of
+threads; runs pickle without compiled objects and resume; the torch path stays available."""
 
 import itertools
 import pickle

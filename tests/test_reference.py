@@ -1,5 +1,5 @@
-"""The batched engine (nfac/loop.py) held to the one-page references (nfac/reference/): the same
-seed gives the same per-episode results, alone and inside a population.
+"""The batched engine (nfac/engine/population.py) held to the one-page references
+(nfac/reference/): the same seed gives the same per-episode results, alone and inside a population.
 
 Engine and reference are independent implementations of the same arithmetic in another order
 (hand-written backprop against autograd, the compiled kernel's own exp against torch's, a folded
@@ -16,8 +16,8 @@ import pandas as pd
 import pytest
 
 from nfac.config import compose
-from nfac.fit import resolve_backend
-from nfac.loop import COLUMNS, PopulationRun
+from nfac.engine.fit import resolve_backend
+from nfac.engine.population import COLUMNS, PopulationRun
 
 # Measured on these cases: at most 2.2e-12 relative (last bits grown through the fits and, on
 # Acrobot, its chaotic dynamics); up to ~3e-9 on other seeds. A change to the algorithm moves them

@@ -20,7 +20,6 @@ from omegaconf import OmegaConf
 from optuna.trial import TrialState
 
 from nfac.cli.train import compose_train
-from nfac.search_space import SpaceError, load_space, parse_space
 from nfac.tune import (
     VOID,
     TuneError,
@@ -33,8 +32,9 @@ from nfac.tune import (
     tune_config,
     with_agent,
 )
+from nfac.tune.space import SpaceError, load_space, parse_space
 
-TUNE = [sys.executable, "-c", "from nfac.tune import main; main()"]
+TUNE = [sys.executable, "-c", "from nfac.cli.tune import main; main()"]
 # CACLA on Cartpole is the cheap pair. alpha_critic 1e6 makes every critic blow up in episode 2;
 # gamma 1.5 is outside the space (enqueued by hand) and invalid: the trial fails.
 SPACE = {
@@ -156,6 +156,24 @@ def test_nfac_tune_reports_a_malformed_space_in_one_line(tmp_path):
     assert not (tmp_path / "out" / "study.db").exists()
     with pytest.raises(SpaceError, match="no search space 'nope' in .*; known: cacla-acrobot"):
         load_space("nope")
+
+
+def test_nfac_tune_exits_1_when_a_worker_process_died(tmp_path):
+    fake = (  # the study ran, but worker 1 died: the summary says so, the exit code too
+        "import nfac.cli.tune as command; command.tune = lambda cfg: {'study': 's', "
+        "'trials': {'complete': 0, 'pruned': 0, 'failed': 0, 'budget': 1}, 'best_trial': None, "
+        "'failed_workers': ['worker 1 exit code -9']}; command.main()"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", fake, f"out={tmp_path / 'out'}", "progress=false"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        "nfac-tune: worker 1 exit code -9; rerun the same command to resume"
+    ]
 
 
 # --- the score ----------------------------------------------------------------------------------

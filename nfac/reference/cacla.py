@@ -1,7 +1,8 @@
 """CACLA (Van Hasselt & Wiering 2007) for one seed, in one page.
 
-A readable specification of what the population engine (nfac/loop.py, nfac/agents/cacla.py)
-computes for one agent, and the oracle tests/test_reference.py holds the engine to. Online: at
+A readable specification of what the population engine (nfac/engine/population.py,
+nfac/engine/agents/cacla.py) computes for one agent, and the oracle tests/test_reference.py holds
+the engine to. Online: at
 every decision, with the critic before its update,
 
   delta = r + gamma V(s') (1 - absorbing) - V(s);
@@ -38,7 +39,7 @@ MIN_STD = 1e-3  # standard_score: the smallest spread an input is divided by
 # --- a one-hidden-layer perceptron as four explicit tensors (as in nfac/reference/nfac.py) ------
 def init_net(rng, inputs: int, hidden: int, lecun: bool) -> list:
     """[W1 (inputs x hidden), b1, W2 (hidden x 1), b2], drawn as one flat vector in the engine's
-    order (nfac/nets.py) so that the same random numbers become the same weights: uniform in
+    order (nfac/engine/nets.py) so that the same random numbers become the same weights: uniform in
     [-0.1, 0.1], or (``lecun``) N(0, sqrt(c) / 2), c a unit's inputs with its bias."""
     first, size = (inputs + 1) * hidden, (inputs + 1) * hidden + hidden + 1
     if lecun:
@@ -87,7 +88,7 @@ def sgd_step(params: list, loss: torch.Tensor, rate: float) -> None:
 
 def train(cfg: TrainConfig) -> pd.DataFrame:
     """Train CACLA for the seed ``cfg.seed`` for ``cfg.episodes`` episodes; one row per
-    episode, with the columns of nfac/loop.py."""
+    episode, with the columns of nfac/engine/population.py."""
     a = cfg.agent
     if a.name != "cacla" or cfg.population != 1:
         raise ValueError("the CACLA reference trains one seed of agent=cacla: population=1")
@@ -132,8 +133,8 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
             # --- act: the action held for decision_each physics steps --------------------------
             with torch.no_grad():
                 u = net(actor, s, True, a).item()
-            # one draw at a time; the engine (nfac/explore.py) buffers 512 at once from the same
-            # generator, the same numbers, as a world explores with one kind of draw only
+            # one draw at a time; the engine (nfac/engine/explore.py) buffers 512 at once from the
+            # same generator, the same numbers, as a world explores with one kind of draw only
             if cfg.env.exploration == "epsilon_greedy":  # two uniform draws at every decision
                 explored = explore_rng.random() < a.epsilon
                 replacement = 2 * explore_rng.random() - 1

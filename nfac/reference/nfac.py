@@ -1,8 +1,8 @@
 """Neural Fitted Actor-Critic (Zimmer, Boniface & Dutech 2016) for one seed, in one page.
 
-A readable specification of what the population engine (nfac/loop.py, nfac/agents/nfac.py)
-computes for one agent, and the oracle tests/test_reference.py holds the engine to. After each
-episode, on that episode's transitions only:
+A readable specification of what the population engine (nfac/engine/population.py,
+nfac/engine/agents/nfac.py) computes for one agent, and the oracle tests/test_reference.py holds
+the engine to. After each episode, on that episode's transitions only:
 
   1. actor first: delta = r + gamma V(s') (1 - absorbing) - V(s) with the critic before this
      update; fit the actor by iRprop- toward the executed action a where delta > 0 and toward
@@ -49,7 +49,8 @@ FIXED = {  # switches the reference does not implement: the only value it runs
 # --- the networks: one hidden layer as four explicit tensors -----------------------------------
 def init_net(rng: np.random.Generator, inputs: int, hidden: int, scale: float) -> list:
     """[W1 (inputs x hidden), b1, W2 (hidden x 1), b2], uniform in [-scale, scale], drawn as
-    one flat vector in the engine's order (nfac/nets.py): the same draws, the same weights."""
+    one flat vector in the engine's order (nfac/engine/nets.py): the same draws, the same
+    weights."""
     flat = torch.from_numpy(rng.uniform(-scale, scale, (inputs + 2) * hidden + 1))
     shapes = [(inputs, hidden), (hidden,), (hidden, 1), (1,)]
     parts = zip(flat.split([math.prod(shape) for shape in shapes]), shapes, strict=True)
@@ -69,7 +70,7 @@ def net(params: list, x: torch.Tensor, squash: bool) -> torch.Tensor:
 
 # --- a full-batch iRprop- fit ------------------------------------------------------------------
 def rprop(params: list) -> torch.optim.Rprop:
-    """iRprop- with FANN's constants: torch's Rprop is exactly the rule of nfac/rprop.py."""
+    """iRprop- with FANN's constants: torch's Rprop is exactly the rule of nfac/engine/rprop.py."""
     return torch.optim.Rprop(params, lr=0.1, etas=(0.5, 1.2), step_sizes=(0.0, 50.0))
 
 
@@ -96,7 +97,7 @@ def fit(params, opt, x, y, squash: bool, tolerance: float, max_epochs: int):
 
 def train(cfg: TrainConfig) -> pd.DataFrame:
     """Train NFAC for the seed ``cfg.seed`` for ``cfg.episodes`` episodes; one row per episode,
-    with the columns of nfac/loop.py."""
+    with the columns of nfac/engine/population.py."""
     a = cfg.agent
     if a.name != "nfac" or cfg.population != 1:
         raise ValueError("the NFAC reference trains one seed of agent=nfac: population=1")
@@ -123,8 +124,8 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
         while not over:
             with torch.no_grad():
                 u = net(actor, torch.from_numpy(s), True).item()
-            # one draw at a time; the engine (nfac/explore.py) buffers 512 at once from the same
-            # generator, the same numbers, as a world explores with one kind of draw only
+            # one draw at a time; the engine (nfac/engine/explore.py) buffers 512 at once from the
+            # same generator, the same numbers, as a world explores with one kind of draw only
             if cfg.env.exploration == "epsilon_greedy":  # two uniform draws at every decision
                 explored = explore_rng.random() < a.epsilon
                 replacement = 2 * explore_rng.random() - 1

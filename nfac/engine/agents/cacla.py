@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from nfac.config import AgentConfig
+from nfac.config import CaclaConfig
 from nfac.engine.agents.common import Updates, networks, rows, stacked_init
 from nfac.engine.explore import Streams
 
@@ -24,7 +24,7 @@ from nfac.engine.explore import Streams
 class CACLA:
     def __init__(
         self,
-        cfg: AgentConfig,
+        cfg: CaclaConfig,
         obs_dim: int,
         capacity: int,
         explore,

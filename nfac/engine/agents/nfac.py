@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from nfac.config import AgentConfig
+from nfac.config import NfacConfig
 from nfac.engine.agents.common import Updates, networks, rows, stacked_init
 from nfac.engine.buffer import EpisodeBuffer
 from nfac.engine.explore import Streams
@@ -33,7 +33,7 @@ PATIENCE = 10  # critic_selection=best: stop after more than this many non-impro
 class NFAC:
     def __init__(
         self,
-        cfg: AgentConfig,
+        cfg: NfacConfig,
         obs_dim: int,
         capacity: int,
         explore,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nfac.config import AgentConfig
+from nfac.config import RandomConfig
 from nfac.engine.agents.common import Updates
 from nfac.engine.explore import Streams
 
@@ -12,7 +12,7 @@ from nfac.engine.explore import Streams
 class Random:
     def __init__(
         self,
-        cfg: AgentConfig,
+        cfg: RandomConfig,
         obs_dim: int,
         capacity: int,
         explore,
