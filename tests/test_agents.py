@@ -5,6 +5,7 @@ import torch
 
 from nfac.config import agent_config
 from nfac.engine.agents import CACLA, NFAC
+from nfac.engine.agents.common import AgentSpec
 from nfac.engine.explore import explorer
 
 GAMMA = 0.9
@@ -14,9 +15,8 @@ C = 0.5  # the critic is the constant V = C
 def make(agent_cls, **kw):
     cfg = agent_config(agent_cls.__name__.lower(), gamma=GAMMA, **kw)
     rngs = [np.random.default_rng(0)]
-    agent = agent_cls(
-        cfg, 4, 10, explorer("epsilon_greedy", 0.0, 0.3), rngs, [np.random.default_rng(1)]
-    )
+    spec = AgentSpec(4, 10, explorer("epsilon_greedy", 0.0, 0.3), rngs, [np.random.default_rng(1)])
+    agent = agent_cls(cfg, spec)
     constant_critic(agent, C)
     return agent
 

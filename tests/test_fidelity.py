@@ -10,6 +10,7 @@ import torch
 
 from envs.batched import Step
 from nfac.config import EnvConfig, TrainConfig, agent_config, compose
+from nfac.engine.agents.common import AgentSpec
 from nfac.engine.agents.nfac import NFAC
 from nfac.engine.explore import explorer
 from nfac.engine.fit import Fitting
@@ -204,7 +205,7 @@ def test_lecun_init_draws_normal_weights_of_std_sqrt_fan_in_over_2():
 def test_best_selection_restores_the_lowest_error_iterate():
     cfg = agent_config("nfac", critic_selection="best", iteration_tolerance=0.0)
     rngs = [np.random.default_rng(0)]
-    agent = NFAC(cfg, 4, 10, explorer("epsilon_greedy", 0.05, 0.3), rngs, rngs)
+    agent = NFAC(cfg, AgentSpec(4, 10, explorer("epsilon_greedy", 0.05, 0.3), rngs, rngs))
     idx = np.array([0])
     agent.best_error[:] = np.inf
     for k, error in enumerate([0.5, 0.3, 0.4]):  # three fitted iterations
@@ -220,7 +221,7 @@ def test_best_selection_restores_the_lowest_error_iterate():
 def test_best_selection_stops_after_more_than_10_non_improving_iterations_or_below_tolerance():
     cfg = agent_config("nfac", critic_selection="best", iteration_tolerance=1e-4)
     rngs = [np.random.default_rng(0)]
-    agent = NFAC(cfg, 4, 10, explorer("epsilon_greedy", 0.05, 0.3), rngs, rngs)
+    agent = NFAC(cfg, AgentSpec(4, 10, explorer("epsilon_greedy", 0.05, 0.3), rngs, rngs))
     idx = np.array([0])
     stops = []
     for k, error in enumerate([0.1] + [0.2] * 11):

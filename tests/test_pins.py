@@ -12,6 +12,7 @@ from analysis.load import check_frame
 from envs import MAX_STEPS, BatchedWorlds
 from nfac.config import EnvConfig, TrainConfig, agent_config
 from nfac.engine.agents import CACLA, NFAC
+from nfac.engine.agents.common import AgentSpec
 from nfac.engine.explore import explorer
 from nfac.engine.fit import SATURATION, Fitting, error_signal
 from nfac.engine.nets import MLP
@@ -55,16 +56,20 @@ def test_a_fall_is_absorbing():
 # --- NFAC's update: the delta > 0 boundary, the absorbing mask, Rprop, the stopping rules ---------
 
 
-def nfac_with_episode(rewards, absorbing, **kw) -> tuple[NFAC, np.ndarray, np.ndarray]:
-    cfg = agent_config("nfac", gamma=GAMMA, **kw)
-    agent = NFAC(
-        cfg,
+def one_agent() -> AgentSpec:
+    """One agent seeing 4 inputs, episodes of up to 10 decisions, greedy (no exploration)."""
+    return AgentSpec(
         4,
         10,
         explorer("epsilon_greedy", 0.0, 0.3),
         [np.random.default_rng(0)],
         [np.random.default_rng(1)],
     )
+
+
+def nfac_with_episode(rewards, absorbing, **kw) -> tuple[NFAC, np.ndarray, np.ndarray]:
+    cfg = agent_config("nfac", gamma=GAMMA, **kw)
+    agent = NFAC(cfg, one_agent())
     agent.theta_critic.zero_()
     agent.critic.unpack(agent.theta_critic)[3].fill_(C)  # V = C everywhere
     n = len(rewards)
@@ -239,14 +244,7 @@ def test_a_tanh_error_fit_learns():
 
 def cacla_step(variance: bool, r: float) -> tuple[CACLA, float, float]:
     cfg = agent_config("cacla", gamma=GAMMA, variance=variance, beta=0.5, alpha_actor=0.01)
-    agent = CACLA(
-        cfg,
-        4,
-        10,
-        explorer("epsilon_greedy", 0.0, 0.3),
-        [np.random.default_rng(0)],
-        [np.random.default_rng(1)],
-    )
+    agent = CACLA(cfg, one_agent())
     agent.theta_critic.zero_()
     s = np.full((1, 4), 0.3)
     x = torch.from_numpy(s)[:, None]

@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import os
 from collections.abc import Iterator
+from importlib.util import find_spec
 
 import joblib
 
@@ -13,11 +14,18 @@ from nfac.campaign.spec import CampaignError, is_int
 from nfac.config import require
 
 BACKENDS = ("loky", "dask", "ray", "sequential")
+# optional backends: the module each needs, and how to install it (pyproject's extras)
+NEEDS = {
+    "dask": ("distributed", "pip install 'nfac-platform[dask]'"),
+    "ray": ("ray", "pip install 'ray[default]'"),
+}
 
 
 def check_backend(name: str, workers: int | None) -> None:
     backends = f"one of {', '.join(BACKENDS)}"
     require(name in BACKENDS, "backend", name, backends, CampaignError)
+    if name in NEEDS and find_spec(NEEDS[name][0]) is None:
+        raise CampaignError(f"backend={name} needs {NEEDS[name][0]}: {NEEDS[name][1]}")
     ok = workers is None or (is_int(workers) and workers >= 1)
     require(ok, "workers", workers, "an integer >= 1 or null", CampaignError)
 
@@ -47,10 +55,9 @@ def backend(
         with _dask(n, scheduler_address) as where:
             yield where
     else:
-        try:
-            from ray.util.joblib import register_ray
-        except ImportError:
-            raise CampaignError("backend=ray needs Ray: pip install 'ray[default]'") from None
+        check_backend(name, workers)  # Ray installed
+        from ray.util.joblib import register_ray
+
         register_ray()
         with joblib.parallel_config(backend="ray", n_jobs=-1):
             yield "ray"
@@ -58,6 +65,7 @@ def backend(
 
 @contextlib.contextmanager
 def _dask(n: int, scheduler_address: str | None) -> Iterator[str]:
+    check_backend("dask", n)  # Dask installed
     from distributed import Client, LocalCluster
 
     with contextlib.ExitStack() as stack:

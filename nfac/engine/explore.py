@@ -38,22 +38,6 @@ class Streams:
     def normal(self, idx: np.ndarray) -> np.ndarray:
         return self._draw(idx, self._normal, self._next_n, lambda r: r.standard_normal(self.block))
 
-    def state(self) -> dict:
-        """Everything needed to continue the streams exactly (for checkpoints)."""
-        return {
-            "rngs": [r.bit_generator.state for r in self.rngs],
-            "uniform": self._uniform.copy(),
-            "normal": self._normal.copy(),
-            "next_u": self._next_u.copy(),
-            "next_n": self._next_n.copy(),
-        }
-
-    def load(self, state: dict) -> None:
-        for r, s in zip(self.rngs, state["rngs"], strict=True):
-            r.bit_generator.state = s
-        self._uniform[:], self._normal[:] = state["uniform"], state["normal"]
-        self._next_u[:], self._next_n[:] = state["next_u"], state["next_n"]
-
 
 def epsilon_greedy(u: np.ndarray, idx: np.ndarray, streams: Streams, epsilon: float) -> np.ndarray:
     """With probability epsilon replace the action by a uniform one in [-1, 1]."""

@@ -20,6 +20,7 @@ import torch
 from envs import MAX_STEPS, BatchedWorlds
 from nfac.config import TrainConfig
 from nfac.engine.agents import AGENTS
+from nfac.engine.agents.common import AgentSpec
 from nfac.engine.explore import explorer
 from nfac.engine.inputs import Inputs
 
@@ -60,14 +61,14 @@ class PopulationRun:
         self.worlds.seed(list(world_rngs))
         a = cfg.agent
         self.inputs = Inputs(n, self.worlds.obs_dim, a.standard_score, a.time_input)
-        self.agent = AGENTS[a.name](
-            a,
+        spec = AgentSpec(
             self.inputs.dim,
             math.ceil(MAX_STEPS / a.decision_each),
             explorer(cfg.env.exploration, a.epsilon, a.sigma),
             list(init_rngs),
             list(explore_rngs),
         )
+        self.agent = AGENTS[a.name](a, spec)
         everyone = np.arange(n)
         self.obs = self.inputs.see(everyone, self.worlds.reset(), self.worlds.steps)
         self.done = np.zeros(n, dtype=bool)

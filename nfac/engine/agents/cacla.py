@@ -17,35 +17,19 @@ import numpy as np
 import torch
 
 from nfac.config import CaclaConfig
-from nfac.engine.agents.common import Updates, networks, rows, stacked_init
-from nfac.engine.explore import Streams
+from nfac.engine.agents.common import AgentSpec, Learners, Updates, rows
 
 
-class CACLA:
-    def __init__(
-        self,
-        cfg: CaclaConfig,
-        obs_dim: int,
-        capacity: int,
-        explore,
-        init_rngs: list[np.random.Generator],
-        explore_rngs: list[np.random.Generator],
-    ):
-        n = len(init_rngs)
-        self.cfg, self.explore = cfg, explore
-        self.streams = Streams(explore_rngs)
-        self.actor, self.critic = networks(cfg, obs_dim)
+class CACLA(Learners):
+    def __init__(self, cfg: CaclaConfig, spec: AgentSpec):
+        super().__init__(cfg, spec)  # online: never busy, an episode's end needs no extra work
+        n = len(self.busy)
         per = cfg.alpha_per_connection
         self.alpha_actor = cfg.alpha_actor / (2 * self.actor.size if per else 1)
         self.alpha_critic = cfg.alpha_critic / (self.critic.size if per else 1)
-        self.theta_actor = stacked_init(self.actor, init_rngs)
-        self.theta_critic = stacked_init(self.critic, init_rngs)
         self.variance = np.ones(n)
-        self.busy = np.zeros(n, dtype=bool)  # online: an episode's end needs no extra work
-        self.diverged = np.zeros(n, dtype=bool)
         self.sq_delta = np.zeros(n)  # this episode's sum of delta^2: reported as critic error
         self.decisions = np.zeros(n, dtype=np.int64)
-        self._ended = np.zeros(0, dtype=np.int64)
 
     def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = torch.from_numpy(obs)[:, None, :]
@@ -89,12 +73,9 @@ class CACLA:
         finite = np.isfinite(delta_np) & torch.isfinite(actor).all(1).numpy()
         self.diverged[idx] |= ~(finite & torch.isfinite(critic).all(1).numpy())
 
-    def end_episode(self, idx: np.ndarray) -> None:
-        self._ended = np.concatenate([self._ended, idx])
-
     def work(self) -> Updates:
-        idx, self._ended = self._ended, np.zeros(0, dtype=np.int64)
-        out = Updates.trivial(idx)
+        out = super().work()
+        idx = out.idx
         out.critic_error = self.sq_delta[idx] / np.maximum(self.decisions[idx], 1)
         self.sq_delta[idx], self.decisions[idx] = 0.0, 0
         return out

@@ -1,12 +1,15 @@
-"""What every agent of a population shares: its RNG streams and how it reports an update."""
+"""What every agent class of a population shares: what it is built from, its RNG streams, its
+networks, and how it reports an update."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
+from nfac.engine.explore import Streams
 from nfac.engine.nets import MLP
 
 INIT_SCALE = 0.1  # weights uniform in [-0.1, 0.1] (the original code)
@@ -55,3 +58,48 @@ class Updates:
                 for f in ("idx", "critic_error", "fitted_iterations", "epochs")
             )
         )
+
+
+@dataclass
+class AgentSpec:
+    """What the population hands an agent class besides its config: the width of what agents
+    see, the longest episode in decisions, the exploration rule, and each agent's own
+    initialisation and exploration generators (one per agent, in population order)."""
+
+    obs_dim: int
+    capacity: int
+    explore: Callable
+    init_rngs: list[np.random.Generator]
+    explore_rngs: list[np.random.Generator]
+
+
+class Agents:
+    """P agents of one kind: each draws from its own streams; ``busy`` agents are updating
+    between episodes, ``diverged`` ones are frozen. Agents that learn nothing after an episode
+    (online ones, random) report its end at the next ``work()``."""
+
+    def __init__(self, cfg, spec: AgentSpec):
+        n = len(spec.explore_rngs)
+        self.cfg, self.explore = cfg, spec.explore
+        self.streams = Streams(spec.explore_rngs)
+        self.busy = np.zeros(n, dtype=bool)
+        self.diverged = np.zeros(n, dtype=bool)
+        self._ended = np.zeros(0, dtype=np.int64)
+
+    def end_episode(self, idx: np.ndarray) -> None:
+        self._ended = np.concatenate([self._ended, idx])
+
+    def work(self) -> Updates:
+        idx, self._ended = self._ended, np.zeros(0, dtype=np.int64)
+        return Updates.trivial(idx)
+
+
+class Learners(Agents):
+    """Agents with an actor and a critic, each stacked ``[P, D]``, row p drawn from agent p's
+    init generator (the actor first)."""
+
+    def __init__(self, cfg, spec: AgentSpec):
+        super().__init__(cfg, spec)
+        self.actor, self.critic = networks(cfg, spec.obs_dim)
+        self.theta_actor = stacked_init(self.actor, spec.init_rngs)
+        self.theta_critic = stacked_init(self.critic, spec.init_rngs)

@@ -21,32 +21,20 @@ import numpy as np
 import torch
 
 from nfac.config import NfacConfig
-from nfac.engine.agents.common import Updates, networks, rows, stacked_init
+from nfac.engine.agents.common import AgentSpec, Learners, Updates, rows, stacked_init
 from nfac.engine.buffer import EpisodeBuffer
-from nfac.engine.explore import Streams
 from nfac.engine.fit import NONE, Fitting, outputs
 
 CRITIC_RESTART_SCALE = 0.025  # "from scratch": critic weights uniform in [-0.025, 0.025]
 PATIENCE = 10  # critic_selection=best: stop after more than this many non-improving iterations
 
 
-class NFAC:
-    def __init__(
-        self,
-        cfg: NfacConfig,
-        obs_dim: int,
-        capacity: int,
-        explore,
-        init_rngs: list[np.random.Generator],
-        explore_rngs: list[np.random.Generator],
-    ):
-        n = len(init_rngs)
-        self.cfg, self.explore, self.init_rngs = cfg, explore, init_rngs
-        self.streams = Streams(explore_rngs)
-        self.actor, self.critic = networks(cfg, obs_dim)
-        self.theta_actor = stacked_init(self.actor, init_rngs)
-        self.theta_critic = stacked_init(self.critic, init_rngs)
-        self.buffer = EpisodeBuffer(n, capacity, obs_dim)
+class NFAC(Learners):
+    def __init__(self, cfg: NfacConfig, spec: AgentSpec):
+        super().__init__(cfg, spec)  # busy: from an episode's end to its update's end
+        n, capacity = len(self.busy), spec.capacity
+        self.init_rngs = spec.init_rngs  # the critic's restarts draw from them too
+        self.buffer = EpisodeBuffer(n, capacity, spec.obs_dim)
         rules = {
             "error": cfg.error_function,
             "rprop": cfg.rprop,
@@ -61,9 +49,9 @@ class NFAC:
         # critic_selection=best: each agent's lowest-error iterate of the current update
         self.best_critic = torch.zeros_like(self.theta_critic)
         self.best_error = np.full(n, np.inf)
-        self.non_improving = np.zeros(n, dtype=np.int64)
-        self.busy = np.zeros(n, dtype=bool)  # between the end of an episode and its update's end
-        self.diverged = np.zeros(n, dtype=bool)
+        self.non_improving = np.zeros(
+            n, dtype=np.int64
+        )  # busy: from an episode's end to its update's end
         self.iteration = np.zeros(n, dtype=np.int64)
         self.iteration_error = np.full(n, np.nan)
         self.iteration_calm = np.zeros(n, dtype=np.int64)
