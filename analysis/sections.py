@@ -305,10 +305,10 @@ def provenance_section(store: ResultsStore, out_dir: Path) -> Section:
         )
         inner: list[Block] = [Table(facts)]
         if changed.empty:
-            inner.append(Text("No setting differs from the defaults (conf/agent/, conf/env/)."))
+            inner.append(Text("No setting differs from the defaults (nfac/config.py)."))
         else:
             inner += [
-                Text("Settings that differ from the defaults (conf/agent/, conf/env/):"),
+                Text("Settings that differ from the defaults (nfac/config.py):"),
                 Table(changed.astype(str)),
             ]
         inner.append(Details("The full manifest", [Table(key_values(data))]))

@@ -127,8 +127,8 @@ def test_definition_composes_defaults_and_overrides():
     )
     runs = campaign.runs
     assert set(runs) == {"nfac-acrobot", "nfac-cartpole", "cacla-acrobot", "cacla-cartpole"}
-    assert runs["cacla-cartpole"]["env"]["exploration"] == "gaussian"  # from conf/env/
-    assert runs["cacla-acrobot"]["agent"]["epsilon"] == 0.1  # from conf/agent/cacla.yaml
+    assert runs["cacla-cartpole"]["env"]["exploration"] == "gaussian"  # the world's (envs/tasks.py)
+    assert runs["cacla-acrobot"]["agent"]["epsilon"] == 0.1  # CaclaConfig's default
     assert runs["nfac-cartpole"]["agent"]["critic_epochs"] == 9
     assert runs["nfac-cartpole"]["episodes"] == 7 and runs["nfac-cartpole"]["population"] == 3
     # the definition's seed and episodes win over any override of them

@@ -294,7 +294,7 @@ def test_a_rerun_resumes_the_study_and_a_changed_one_is_refused(tmp_path):
     tune(cfg)
     storage = f"sqlite:///{cfg.out}/study.db"
     before = optuna.load_study(study_name="t", storage=storage)
-    defaults = cfg.train.agent  # conf/agent/cacla.yaml: the baseline trial comes first
+    defaults = cfg.train.agent  # CaclaConfig's defaults: the baseline trial comes first
     assert before.trials[0].user_attrs["baseline"] is True
     assert before.trials[0].params == {k: getattr(defaults, k) for k in SPACE}
     first = [(t.number, t.params, t.state, t.value) for t in before.trials]

@@ -12,7 +12,7 @@ the engine to. After each episode, on that episode's transitions only:
      fitted by iRprop- from a fresh initialisation, until the fit error changes by less than
      iteration_tolerance twice in a row, or fitted_iterations.
 
-Covered: the default preset (conf/agent/nfac.yaml, conf/per_world/) and the switches
+Covered: the default preset (NfacConfig in nfac/config.py, conf/per_world/) and the switches
 ``discount``, ``actor_on_nonpositive``, ``critic_from_scratch`` and ``persist_actor_rprop``.
 The others (FANN's fit rules, LeCun units, the extra inputs, ``critic_selection=best``: see
 ``FIXED``, hence not ``preset=original``) raise a ``ValueError`` naming the switch.
