@@ -28,6 +28,8 @@ import torch
 from envs import MAX_STEPS
 from envs.gym_env import IDS
 from nfac.config import TrainConfig
+from nfac.reference.acting import explore, hold
+from nfac.reference.acting import measure as episode_measure
 
 # the original code's constants (docs/fidelity.md), as the engine uses them
 INIT_SCALE = 0.1  # initial weights uniform in [-0.1, 0.1]
@@ -133,26 +135,9 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
             # --- act: the action held for decision_each physics steps --------------------------
             with torch.no_grad():
                 u = net(actor, s, True, a).item()
-            # one draw at a time; the engine (nfac/engine/explore.py) buffers 512 at once from the
-            # same generator, the same numbers, as a world explores with one kind of draw only
-            if cfg.env.exploration == "epsilon_greedy":  # two uniform draws at every decision
-                explored = explore_rng.random() < a.epsilon
-                replacement = 2 * explore_rng.random() - 1
-                act = replacement if explored else u
-            else:  # Gaussian, truncated to [-1, 1] by resampling
-                act = u + a.sigma * explore_rng.standard_normal()
-                while abs(act) > 1:
-                    act = u + a.sigma * explore_rng.standard_normal()
-            r, discount = 0.0, 1.0  # the repeat's discounted reward; gamma^k (semi-MDP)
-            for _ in range(a.decision_each):
-                obs, reward, terminated, truncated, _ = env.step(np.array([act]))
-                steps, ret = steps + 1, ret + reward
-                r, discount = r + discount * reward, discount * a.gamma
-                over = terminated or truncated
-                if over:
-                    break
-            if a.discount == "per_decision":
-                discount = a.gamma
+            act, _ = explore(u, cfg.env.exploration, a, explore_rng)
+            obs, r, discount, k, raw, terminated, truncated = hold(env, act, a)
+            steps, ret, over = steps + k, ret + raw, terminated or truncated
             s2 = see(obs, steps)
 
             # --- the critic: one semi-gradient step, the target held fixed ---------------------
@@ -176,13 +161,8 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
             diverged = not (math.isfinite(delta) and finite)
             over = over or diverged  # a diverged agent is frozen: its episode ends here
 
-        # the measure: Acrobot steps to the goal (500 without); Cartpole steps the pole stayed up
-        if cfg.env.name == "acrobot":
-            measure, goal = (steps if terminated else MAX_STEPS), terminated
-            best = min(best, measure)
-        else:  # (TimeLimit also marks a fall at step 500 truncated: it is no success)
-            measure, goal = steps - terminated, truncated and not terminated
-            best = max(best, measure)
+        measure, goal = episode_measure(cfg.env.name, steps, terminated, truncated)
+        best = min(best, measure) if cfg.env.name == "acrobot" else max(best, measure)
         rows.append(
             {"agent": "cacla", "env": cfg.env.name, "seed": cfg.seed, "episode": episode,
              "steps": measure, "return": ret, "goal": goal, "best": best,

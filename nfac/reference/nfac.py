@@ -32,6 +32,8 @@ import torch
 from envs import MAX_STEPS
 from envs.gym_env import IDS
 from nfac.config import TrainConfig
+from nfac.reference.acting import explore, hold
+from nfac.reference.acting import measure as episode_measure
 
 INIT_SCALE, RESTART_SCALE = 0.1, 0.025  # uniform initial weights; the critic's restarts
 FIXED = {  # switches the reference does not implement: the only value it runs
@@ -124,36 +126,13 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
         while not over:
             with torch.no_grad():
                 u = net(actor, torch.from_numpy(s), True).item()
-            # one draw at a time; the engine (nfac/engine/explore.py) buffers 512 at once from the
-            # same generator, the same numbers, as a world explores with one kind of draw only
-            if cfg.env.exploration == "epsilon_greedy":  # two uniform draws at every decision
-                explored = explore_rng.random() < a.epsilon
-                replacement = 2 * explore_rng.random() - 1
-                act = replacement if explored else u
-            else:  # Gaussian, truncated to [-1, 1] by resampling
-                explored = True
-                act = u + a.sigma * explore_rng.standard_normal()
-                while abs(act) > 1:
-                    act = u + a.sigma * explore_rng.standard_normal()
-            r, discount = 0.0, 1.0  # the repeat's discounted reward; gamma^k (semi-MDP)
-            for _ in range(a.decision_each):
-                s2, reward, terminated, truncated, _ = env.step(np.array([act]))
-                steps, ret = steps + 1, ret + reward
-                r, discount = r + discount * reward, discount * a.gamma
-                over = terminated or truncated
-                if over:
-                    break
-            if a.discount == "per_decision":
-                discount = a.gamma
+            act, explored = explore(u, cfg.env.exploration, a, explore_rng)
+            s2, r, discount, k, raw, terminated, truncated = hold(env, act, a)
+            steps, ret, over = steps + k, ret + raw, terminated or truncated
             transitions.append((s, [act], [explored], [r], [discount], s2, [float(terminated)]))
             s = s2
-        # the measure: Acrobot steps to the goal (500 without); Cartpole steps the pole stayed up
-        if cfg.env.name == "acrobot":
-            measure, goal = (steps if terminated else MAX_STEPS), terminated
-            best = min(best, measure)
-        else:  # (TimeLimit also marks a fall at step 500 truncated: it is no success)
-            measure, goal = steps - terminated, truncated and not terminated
-            best = max(best, measure)
+        measure, goal = episode_measure(cfg.env.name, steps, terminated, truncated)
+        best = min(best, measure) if cfg.env.name == "acrobot" else max(best, measure)
 
         # --- update 1, the actor: eq. 5, with delta from the critic before this update --------
         S, A, EXPLORED, R, D, S2, ABSORBING = (
