@@ -35,10 +35,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from hydra import compose, initialize_config_module
-from omegaconf import OmegaConf
-
 from nfac.campaign import Campaign, define, run_campaign
+from nfac.cli.compose import compose_command
 from nfac.config import from_dict
 from nfac.engine.population import PopulationRun
 from nfac.engine.threads import limit_threads
@@ -47,9 +45,7 @@ MAX_STEPS = 500
 
 
 def definition(name: str) -> dict:
-    with initialize_config_module("conf", version_base="1.3"):
-        cfg = compose("campaign", overrides=[f"campaign={name}"])
-    return OmegaConf.to_container(cfg.campaign, resolve=True)
+    return compose_command("campaign", [f"campaign={name}"])["campaign"]
 
 
 def scaling(rounds: int = 2) -> None:

@@ -47,9 +47,9 @@ def schema_error(e: BaseException) -> ConfigError | None:
     return ConfigError(f"invalid {e.full_key}={e.value!r}: must be {kind or 'another value'}")
 
 
-def compose_plain(overrides: list[str], config_name: str = "train") -> dict[str, Any]:
-    """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
-    syntax), as plain data, with a ``tuned=<file>`` merged in."""
+def compose_command(config_name: str, overrides: list[str]) -> dict[str, Any]:
+    """A command's resolved config (``conf/<config_name>.yaml``: train, campaign, tune) composed
+    from ``overrides`` (Hydra's ``key=value`` syntax), as plain data without Hydra's own keys."""
     try:
         if GlobalHydra.instance().is_initialized():  # inside a Hydra app: its search path has conf/
             cfg = hydra_compose(config_name, overrides=list(overrides))
@@ -60,8 +60,14 @@ def compose_plain(overrides: list[str], config_name: str = "train") -> dict[str,
         if (error := schema_error(e)) is None:
             raise
         raise error from None
-    plain, _ = apply_tuned(OmegaConf.to_container(cfg, resolve=True), agent_overrides(overrides))
-    return plain
+    return OmegaConf.to_container(cfg, resolve=True)
+
+
+def compose_plain(overrides: list[str]) -> dict[str, Any]:
+    """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
+    syntax), as plain data, with a ``tuned=<file>`` merged in."""
+    plain = compose_command("train", overrides)
+    return apply_tuned(plain, agent_overrides(overrides))[0]
 
 
 def agent_overrides(overrides: list[str]) -> list[str]:
