@@ -17,7 +17,9 @@ short) resumes from them; ``--variants`` times each point from the same pickled 
 several engine settings, side by side in one run, and prints their ratio to the first (which
 also trains between points); ``@K`` after a variant times it only at points up to episode K
 (e.g. ``--variants agent.fit_backend=numba agent.fit_backend=torch@40``: the slow path only where
-it is affordable; its projection holds its last measured rate from there on). Totals: CPU-hours
+it is affordable; its projection holds its last measured rate from there on). A ``kernel.NAME=v``
+item sets a module setting of ``nfac.engine.kernel`` for that variant's windows only (e.g.
+``kernel.LANES_BELOW=0``: the fit kernel's sample-major layout for every dataset). Totals: CPU-hours
 of the 150-seed campaign, and wall time on 2 and on 32 otherwise idle cores (at least the
 longest chunk: a chunk is one process).
 """
@@ -42,8 +44,10 @@ from nfac.config import from_dict
 from nfac.engine.population import PopulationRun
 
 try:
+    from nfac.engine import kernel
     from nfac.engine.kernel import warm_up
 except ImportError:  # an engine without the compiled kernel (e.g. an older checkout)
+    kernel = None
 
     def warm_up() -> None:
         pass
@@ -60,6 +64,8 @@ def with_overrides(cfg: dict, overrides: list[str]) -> dict:
     merged = OmegaConf.create(cfg)
     for item in overrides:
         key, value = item.split("=", 1)
+        if key.startswith("kernel."):  # not a run setting (time_window applies it)
+            continue
         OmegaConf.update(merged, key, _yaml(value))
     return OmegaConf.to_container(merged, resolve=True)
 
@@ -123,15 +129,24 @@ def time_window(state: bytes, overrides: list[str], window: int) -> tuple[float,
     agent settings replaced by ``overrides`` (engine switches only: they must not change what
     is learned), and the window's statistics."""
     run: PopulationRun = pickle.loads(state)
+    saved = {}
     for item in overrides:
         key, value = item.split("=", 1)
+        if key.startswith("kernel."):  # a fit kernel's module setting, for this window only
+            saved.setdefault(key[7:], getattr(kernel, key[7:]))
+            setattr(kernel, key[7:], _yaml(value))
+            continue
         assert key.startswith("agent."), item
         setattr(run.cfg.agent, key[6:], _yaml(value))
     start = int(run.episodes.min())
     until = min(start + window, run.cfg.episodes)
-    cpu, wall = time.process_time(), time.perf_counter()
-    df = run.run(until=until)
-    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    try:
+        cpu, wall = time.process_time(), time.perf_counter()
+        df = run.run(until=until)
+        cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    finally:
+        for name, value in saved.items():
+            setattr(kernel, name, value)
     new = df[df.episode > start]
     n = max(len(new), 1)
     stats = {

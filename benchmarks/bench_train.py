@@ -60,14 +60,27 @@ def throughput(
 
 
 def fit_gflops(
-    agents: int, samples: int, hidden: int, epochs: int, backend: str, threads: int = 1
+    agents: int,
+    samples: int,
+    hidden: int,
+    epochs: int,
+    backend: str,
+    threads: int = 1,
+    lanes_below: int | None = None,
+    original: bool = False,
 ) -> tuple[float, float]:
     """Achieved GFLOP/s (per CPU-second, and per wall-second) of batched critic fits that never
-    stop early: epoch by epoch (torch) or whole fits in one call (numba)."""
-    net = MLP(4, hidden, 1, squash_output=False)
+    stop early: epoch by epoch (torch) or whole fits in one call (numba, with the hidden-unit
+    layout below ``lanes_below`` samples if given, else the kernel's default). ``original``: the
+    critic as preset=original fits it (LeCun units, clipped derivative, FANN's tanh error and
+    Rprop) instead of a plain one."""
+    net = MLP(4, hidden, 1, squash_output=False, lecun=original, clip_derivative=original)
     rng = np.random.default_rng(0)
     theta = torch.stack([net.init(rng, 0.1) for _ in range(agents)])
-    fit = Fitting(net, agents, samples, tolerance=0.0, max_epochs=epochs + 1, backend=backend)
+    rules = {"error": "tanh", "rprop": "fann", "fann_convergence": True} if original else {}
+    fit = Fitting(
+        net, agents, samples, tolerance=0.0, max_epochs=epochs + 1, backend=backend, **rules
+    )
     x = torch.from_numpy(rng.normal(size=(agents, samples, 4)))
     y = torch.from_numpy(rng.normal(size=(agents, samples, 1)))
     fit.start(
@@ -79,13 +92,18 @@ def fit_gflops(
     )
     if backend == "torch":
         fit.epoch(theta)  # build the working set outside the timing
-    cpu, wall = time.process_time(), time.perf_counter()
-    if backend == "torch":
-        for _ in range(epochs):
-            fit.epoch(theta)
-    else:
-        fit.epoch(theta, threads=threads)  # every epoch (one more than torch's: negligible)
-    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    default = kernel.LANES_BELOW
+    kernel.LANES_BELOW = default if lanes_below is None else lanes_below
+    try:
+        cpu, wall = time.process_time(), time.perf_counter()
+        if backend == "torch":
+            for _ in range(epochs):
+                fit.epoch(theta)
+        else:
+            fit.epoch(theta, threads=threads)  # every epoch (one more than torch's: negligible)
+        cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    finally:
+        kernel.LANES_BELOW = default
     flops = 2 * samples * hidden * (2 * 4 + 3 * 1)  # forward 2NH(in+out), backward 2NH(in+2out)
     total = agents * epochs * flops / 1e9
     return total / cpu, total / wall
@@ -100,6 +118,12 @@ def matmul_gflops(size: int = 1024, repeats: int = 10) -> float:
     for _ in range(repeats):
         a @ b
     return 2 * size**3 * repeats / (time.process_time() - start) / 1e9
+
+
+# (hidden units, samples, as preset=original fits): NFAC Cartpole's critic (20 units) on its
+# datasets (15-22 decisions), Acrobot's (25 units, ~36 decisions), and the plain N=32 case
+LAYOUT_CASES = [(20, 15, True), (20, 22, True), (20, 30, True), (25, 36, True), (25, 16, False),
+                (25, 24, False), (25, 32, False), (25, 500, False)]  # fmt: skip
 
 
 def main() -> None:
@@ -144,6 +168,25 @@ def main() -> None:
             shown.append(f"{backend} {rate:6.2f} ({100 * rate / mm:4.1f}%)")
         print(f"  P={agents:>3} N={samples:>3}: " + ",  ".join(shown), flush=True)
     print(f"  large matmul (1024^2, float64, one thread): {mm:6.2f} GFLOP/s")
+    if "numba" in args.backends:
+        print(
+            "\nnumba layouts, P=1 (CPU time, best of 3; % of the matmul's): samples in the SIMD "
+            "lanes, hidden units in them, and the default (units below "
+            f"{kernel.LANES_BELOW} samples)"
+        )
+        for hidden, samples, original in LAYOUT_CASES:
+            rates = [
+                max(fit_gflops(1, samples, hidden, 2000, "numba", 1, below, original)[0]
+                    for _ in range(3))
+                for below in (0, 10**6, None)
+            ]  # fmt: skip
+            kind = "original critic" if original else "plain critic"
+            print(
+                f"  {kind:15s} H={hidden} N={samples:>3}: "
+                + ",  ".join(f"{r:5.2f} ({100 * r / mm:4.1f}%)" for r in rates)
+                + f";  units / samples {rates[1] / rates[0]:4.2f}x",
+                flush=True,
+            )
     if "numba" in args.backends:
         one = fit_gflops(150, 500, 25, 100, "numba", threads=1)[1]
         two = fit_gflops(150, 500, 25, 100, "numba", threads=2)[1]

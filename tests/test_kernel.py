@@ -12,6 +12,7 @@ import torch
 
 from nfac.config import compose
 from nfac.engine import fit as fit_module
+from nfac.engine import kernel
 from nfac.engine.fit import Fitting, outputs, resolve_backend
 from nfac.engine.kernel import AVAILABLE
 from nfac.engine.nets import MLP
@@ -45,12 +46,25 @@ def fit_to_end(f, theta):
     return theta
 
 
+# the kernel's two layouts, each forced on every dataset: samples in the SIMD lanes, or hidden
+# units (``_epoch_lanes``, which the default picks for short datasets of wide networks only)
+LAYOUTS = {"samples": (0, 16), "units": (10**6, 0)}
+
+
+@pytest.fixture(params=list(LAYOUTS))
+def layout(request, monkeypatch):
+    below, min_units = LAYOUTS[request.param]
+    monkeypatch.setattr(kernel, "LANES_BELOW", below)
+    monkeypatch.setattr(kernel, "LANES_MIN_UNITS", min_units)
+    return request.param
+
+
 @needs_numba
 @pytest.mark.parametrize("squash,clip,error,rule", COMBOS)
 @pytest.mark.parametrize("lecun", [False, True])
-def test_kernel_fits_match_the_torch_path(squash, clip, error, rule, lecun):
-    """Every switch: the same epochs, MSE within 1e-13 relative, parameters and Rprop state
-    within 1e-12 after 30 epochs (sums in another order; the kernel's own exp)."""
+def test_kernel_fits_match_the_torch_path(squash, clip, error, rule, lecun, layout):
+    """Every switch, either layout: the same epochs, MSE within 1e-13 relative, parameters and
+    Rprop state within 1e-12 after 30 epochs (sums in another order; the kernel's own exp)."""
     runs = {}
     for backend in ("torch", "numba"):
         f, theta = fitting(backend, squash, lecun, clip, error, rule, 30)
@@ -87,7 +101,24 @@ def test_the_kernel_keeps_fanns_stopping_rules():
 
 
 @needs_numba
-def test_a_fit_does_not_depend_on_the_other_agents_or_the_threads():
+def test_the_layouts_are_the_same_fit_in_other_orders(monkeypatch):
+    """Short datasets of wide networks take the hidden-unit layout by default (the widths here,
+    37, 32 and 27, straddle LANES_BELOW); forced either way, the fits agree but for the order of
+    sums."""
+    assert kernel.LANES_BELOW == 32
+    runs = []
+    for below in (kernel.LANES_BELOW, 0, 10**6):
+        monkeypatch.setattr(kernel, "LANES_BELOW", below)
+        f, theta = fitting("numba", False, True, True, "tanh", "fann", 300)
+        runs.append((fit_to_end(f, theta), f))
+    for theta, f in runs[1:]:
+        np.testing.assert_array_equal(f.epochs, runs[0][1].epochs)
+        np.testing.assert_allclose(f.mse, runs[0][1].mse, rtol=1e-12)
+        torch.testing.assert_close(theta, runs[0][0], rtol=0, atol=1e-10)
+
+
+@needs_numba
+def test_a_fit_does_not_depend_on_the_other_agents_or_the_threads(layout):
     args = ("numba", False, False, True, "tanh", "fann", 200)
     alone, theta_alone = fitting(*args, n=6, seed=4, only=[2])
     fit_to_end(alone, theta_alone)

@@ -231,6 +231,7 @@ class Fitting:
                 self.tolerance,
                 self.min_epochs_below,
                 self.epoch_cap,
+                kernel.LANES_BELOW if net.hidden >= kernel.LANES_MIN_UNITS else 0,
             )
             self.active[active] = False
             ended.append(active)

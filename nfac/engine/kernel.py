@@ -46,6 +46,11 @@ P0, P1, P2 = 1.26177193074810590878e-4, 3.02994407707441961300e-2, 9.99999999999
 Q0, Q1 = 3.00198505138664455042e-6, 2.52448340349684104192e-3
 Q2, Q3 = 2.27265548208155028766e-1, 2.00000000000000000009e0
 EXP_LIMIT = 708.0
+# datasets shorter than LANES_BELOW fit with the hidden units in the SIMD lanes (``_epoch_lanes``),
+# in networks of LANES_MIN_UNITS hidden units or more (5 units would fill 5 of 8 lanes): measured
+# crossovers in benchmarks/RESULTS.md. Read by nfac.engine.fit at every call, so a benchmark can
+# set LANES_BELOW = 0 (never) to time the sample-major layout from the same state.
+LANES_BELOW, LANES_MIN_UNITS = 32, 16
 
 # option bits of a fit
 SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
@@ -250,6 +255,123 @@ if AVAILABLE:
         return sq / size * mse_scale
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _epoch_lanes(xp, yt, wt, n, size, theta, grad, ni, nh, hp, opts, mse_scale, w, rows, pw):
+        """``_epoch_one`` for short datasets (``n`` under ``LANES_BELOW``), its loops running over
+        the hidden units instead of the samples: a loop over 30 samples is mostly set-up and
+        scalar remainder, one over ``hp`` units (``nh`` rounded up to 8 float64 lanes) is whole
+        vectors. Inputs stay sample-major (``xp [T, ni]``, the population's own rows); the
+        activations are ``s [n, hp]``. The parameters are copied into rows padded with zeros
+        (``pw [2 ni + 5, hp]``; ``w [3, T hp]`` and ``rows [5, T]`` are scratch): a padded
+        unit's output weight is 0, so it adds exact zeros to the output, and
+        its gradient is never read. Per-unit gradient sums run over the samples in order."""
+        squash, clipped = opts & SQUASH, opts & CLIPPED
+        tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
+        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh
+        w1, b1, w2, w2s = pw[:ni], pw[ni], pw[ni + 1], pw[ni + 2]
+        gw1, gb1, gw2 = pw[ni + 3 : 2 * ni + 3], pw[2 * ni + 3], pw[2 * ni + 4]
+        acc = 0.0
+        for j in range(nh):  # the padding (j >= nh) stays 0 from the allocation
+            for i in range(ni):
+                w1[i, j] = theta[i * nh + j]
+            b1[j] = theta[a + j]
+            w2[j] = theta[b + j] * (2.0 * gain)
+            w2s[j] = w2[j] * slope
+            acc += theta[b + j]
+        bias = theta[c] - gain * acc
+        z, sg, kb = w[0], w[1], w[2]
+        out, g, row1, row2, row3 = rows[0], rows[1], rows[2], rows[3], rows[4, :n]
+        for t in range(n):
+            zr = z[t * hp : (t + 1) * hp]
+            if ni == 4:  # both worlds
+                x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
+                for j in range(hp):
+                    zr[j] = (
+                        b1[j] + x0 * w1[0, j] + x1 * w1[1, j] + x2 * w1[2, j] + x3 * w1[3, j]
+                    ) * slope  # slope 1 without LeCun units: exact
+            else:
+                for j in range(hp):
+                    zr[j] = b1[j]
+                for i in range(ni):
+                    xi = xp[t, i]
+                    for j in range(hp):
+                        zr[j] += xi * w1[i, j]
+                for j in range(hp):
+                    zr[j] *= slope
+        _sigmoid(z, kb.view(np.int64), kb, sg, n * hp)
+        for t in range(n):
+            sr = sg[t * hp : (t + 1) * hp]
+            o = 0.0
+            for j in range(hp):
+                o += sr[j] * w2[j]
+            out[t] = bias + o
+        if squash:
+            for t in range(n):
+                row1[t] = 2.0 * out[t]
+            _sigmoid(row1, row3.view(np.int64), row3, row2, n)
+            for t in range(n):
+                out[t] = 2.0 * row2[t] - 1.0
+        sq = 0.0
+        for t in range(n):
+            diff = (yt[0, t] - out[t]) * wt[t]
+            sq += diff * diff
+            g[t] = diff
+        if tanh_error:
+            for t in range(n):
+                d = g[t] / 2 if squash else g[t]
+                if abs(d) < 0.9999999:
+                    e = math.log((1 + d) / (1 - d))
+                else:
+                    e = SATURATION * (1.0 if d > 0 else -1.0)
+                g[t] = e * wt[t]
+        gb2 = 0.0
+        for t in range(n):  # d loss / d output (times the output's derivative)
+            gt = -g[t]
+            if squash:
+                yc = min(max(out[t], -CLIP), CLIP) if clipped else out[t]
+                gt = gt * (1 - yc * yc)
+            g[t] = gt
+            gb2 += gt
+        lo, hi = ((1.0 - CLIP) / 2, (1.0 + CLIP) / 2) if clipped else (-np.inf, np.inf)
+        for j in range(hp):
+            gb1[j] = 0.0
+            gw2[j] = 0.0
+            for i in range(ni):
+                gw1[i, j] = 0.0
+        for t in range(n):
+            gt = g[t]
+            sr = sg[t * hp : (t + 1) * hp]
+            if ni == 4:
+                x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
+                for j in range(hp):
+                    sv = sr[j]
+                    sc = min(max(sv, lo), hi)
+                    gz = gt * w2s[j] * (sc - sc * sc)
+                    gw2[j] += sv * gt
+                    gb1[j] += gz
+                    gw1[0, j] += x0 * gz
+                    gw1[1, j] += x1 * gz
+                    gw1[2, j] += x2 * gz
+                    gw1[3, j] += x3 * gz
+            else:
+                for j in range(hp):
+                    sv = sr[j]
+                    sc = min(max(sv, lo), hi)
+                    gz = gt * w2s[j] * (sc - sc * sc)
+                    gw2[j] += sv * gt
+                    gb1[j] += gz
+                    for i in range(ni):
+                        gw1[i, j] += xp[t, i] * gz
+        grad[c] = gb2
+        for j in range(nh):
+            grad[b + j] = gw2[j] * (2 * gain) - gb2 * gain
+            grad[a + j] = gb1[j]
+            for i in range(ni):
+                grad[i * nh + j] = gw1[i, j]
+        return sq / size * mse_scale
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _rprop(theta, grad, step, prev, fann):
         """One Rprop step on every weight, written with selects (no branches) so it vectorises:
         FANN's variant (``fann``) or iRprop-, exactly as ``nfac.engine.rprop`` states them."""
@@ -282,14 +404,18 @@ if AVAILABLE:
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def fit_agents(
         idx, x, y, mask, length, size, theta, step, prev, epochs, mse, calm, diverged,
-        ni, nh, no, opts, mse_scale, tolerance, min_epochs_below, epoch_cap,
+        ni, nh, no, opts, mse_scale, tolerance, min_epochs_below, epoch_cap, lanes_below,
     ):  # fmt: skip
         """Fit agents ``idx`` to the end (rows of the population's arrays, in place): every
         epoch until the MSE changes by less than ``tolerance`` twice, falls below it (from
-        epoch ``min_epochs_below``), turns non-finite, or ``epoch_cap`` is reached."""
+        epoch ``min_epochs_below``), turns non-finite, or ``epoch_cap`` is reached. Datasets
+        shorter than ``lanes_below`` samples fit with ``_epoch_lanes`` (one output only)."""
         d = theta.shape[1]
         cap = x.shape[1]
         w = np.zeros((3 * nh + 4) * cap)
+        hp = -(-nh // 8) * 8
+        short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
+        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((2 * ni + 5, hp))
         xt, yt, wt = np.zeros((ni, cap)), np.zeros((no, cap)), np.zeros(cap)
         grad = np.zeros(d)
         fann = (opts & FANN_RULE) != 0
@@ -308,7 +434,15 @@ if AVAILABLE:
             e = epochs[p]
             bad = False
             while True:
-                err = _epoch_one(xt, yt, wt, n, size[p], th, grad, ni, nh, no, opts, mse_scale, w)
+                if n <= short:
+                    err = _epoch_lanes(
+                        x[p], yt, wt, n, size[p], th, grad, ni, nh, hp, opts, mse_scale, wl, rows,
+                        pw,
+                    )  # fmt: skip
+                else:
+                    err = _epoch_one(
+                        xt, yt, wt, n, size[p], th, grad, ni, nh, no, opts, mse_scale, w
+                    )
                 _rprop(th, grad, st, pv, fann)
                 e += 1
                 settled = abs(err - last) < tolerance  # False at the first epoch (NaN)
