@@ -18,8 +18,9 @@ several engine settings, side by side in one run, and prints their ratio to the 
 also trains between points); ``@K`` after a variant times it only at points up to episode K
 (e.g. ``--variants agent.fit_backend=numba agent.fit_backend=torch@40``: the slow path only where
 it is affordable; its projection holds its last measured rate from there on). A ``kernel.NAME=v``
-item sets a module setting of ``nfac.engine.kernel`` for that variant's windows only (e.g.
-``kernel.LANES_BELOW=0``: the fit kernel's sample-major layout for every dataset). Totals: CPU-hours
+item sets a module setting of ``nfac.engine.kernel`` for that variant's timed windows only
+(training between points keeps the defaults; e.g. ``kernel.LANES_BELOW=0``: the fit kernel's
+sample-major layout for every dataset). Totals: CPU-hours
 of the 150-seed campaign, and wall time on 2 and on 32 otherwise idle cores (at least the
 longest chunk: a chunk is one process).
 """
@@ -236,11 +237,13 @@ def main() -> None:
                 if v and upto[v] is not None and point > upto[v]:
                     shown += f" | {'(not timed here)':>28}"
                     continue
-                rate, st = time_window(state, [] if v == 0 else overrides, args.window)
+                # the first variant's agent settings are already the run's (it trained)
+                first = [o for o in overrides if o.startswith("kernel.")]
+                rate, st = time_window(state, first if v == 0 else overrides, args.window)
                 if v == 0:
                     stats = st
                 rates[v].append(rate)
-                ratio = f" ({rate / rates[0][-1]:5.1f}x)" if v else ""
+                ratio = f" ({rate / rates[0][-1]:5.2f}x)" if v else ""
                 shown += f" | {rate * 1000:16.1f} ms/ep{ratio:>8}"
             print(
                 f"   {point:>7} {stats['steps']:6.0f} {stats['epochs']:8.0f} "

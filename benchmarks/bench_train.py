@@ -8,8 +8,10 @@ this process (a shared machine's wall clock counts the others' turns) with the r
 P = 1 is the total over ``--alone`` seeds trained one at a time (the first seeds of the
 population), so both sides train the same seeds. Then the Rprop fits' achieved GFLOP/s (matmul
 flops of forward and backward, per CPU-second) on both paths, beside a large matmul's on the same
-core in the same dtype (float64): how close the fits are to the machine's limit; and the fits'
-wall-time speed-up from 2 threads (agents' fits split across the cores, numba path).
+core in the same dtype (float64): how close the fits are to the machine's limit; the numba
+kernel's two layouts (samples or hidden units in the SIMD lanes) side by side on short datasets,
+plain and as preset=original fits them; and the fits' wall-time speed-up from 2 threads (agents'
+fits split across the cores, numba path).
 """
 
 from __future__ import annotations

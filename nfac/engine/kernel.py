@@ -255,31 +255,29 @@ if AVAILABLE:
         return sq / size * mse_scale
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def _epoch_lanes(xp, yt, wt, n, size, theta, grad, ni, nh, hp, opts, mse_scale, w, rows, pw):
+    def _epoch_lanes(xp, yt, wt, n, size, tp, gp, ni, nh, hp, opts, mse_scale, w, rows, pw):
         """``_epoch_one`` for short datasets (``n`` under ``LANES_BELOW``), its loops running over
         the hidden units instead of the samples: a loop over 30 samples is mostly set-up and
         scalar remainder, one over ``hp`` units (``nh`` rounded up to 8 float64 lanes) is whole
         vectors. Inputs stay sample-major (``xp [T, ni]``, the population's own rows); the
-        activations are ``s [n, hp]``. The parameters are copied into rows padded with zeros
-        (``pw [2 ni + 5, hp]``; ``w [3, T hp]`` and ``rows [5, T]`` are scratch): a padded
-        unit's output weight is 0, so it adds exact zeros to the output, and
-        its gradient is never read. Per-unit gradient sums run over the samples in order."""
+        activations are ``s [n, hp]``. Parameters and gradient are padded rows, ``tp, gp [ni +
+        3, hp]``: W1's rows, b1, W2, then b2 alone (``fit_agents`` keeps the padding at 0, so a
+        padded unit adds exact zeros to the output; its gradient is never used). ``w [3, T hp]``,
+        ``rows [5, T]`` and ``pw [2, hp]`` are scratch. Per-unit gradient sums run over the
+        samples in order."""
         squash, clipped = opts & SQUASH, opts & CLIPPED
         tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
         gain = math.sqrt(3.0) if lecun else 1.0
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
-        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh
-        w1, b1, w2, w2s = pw[:ni], pw[ni], pw[ni + 1], pw[ni + 2]
-        gw1, gb1, gw2 = pw[ni + 3 : 2 * ni + 3], pw[2 * ni + 3], pw[2 * ni + 4]
+        w1, b1, w2r = tp[:ni], tp[ni], tp[ni + 1]
+        gw1, gb1, gw2 = gp[:ni], gp[ni], gp[ni + 1]
+        w2, w2s = pw[0], pw[1]
         acc = 0.0
-        for j in range(nh):  # the padding (j >= nh) stays 0 from the allocation
-            for i in range(ni):
-                w1[i, j] = theta[i * nh + j]
-            b1[j] = theta[a + j]
-            w2[j] = theta[b + j] * (2.0 * gain)
+        for j in range(hp):
+            w2[j] = w2r[j] * (2.0 * gain)
             w2s[j] = w2[j] * slope
-            acc += theta[b + j]
-        bias = theta[c] - gain * acc
+            acc += w2r[j]
+        bias = tp[ni + 2, 0] - gain * acc
         z, sg, kb = w[0], w[1], w[2]
         out, g, row1, row2, row3 = rows[0], rows[1], rows[2], rows[3], rows[4, :n]
         for t in range(n):
@@ -363,12 +361,9 @@ if AVAILABLE:
                     gb1[j] += gz
                     for i in range(ni):
                         gw1[i, j] += xp[t, i] * gz
-        grad[c] = gb2
-        for j in range(nh):
-            grad[b + j] = gw2[j] * (2 * gain) - gb2 * gain
-            grad[a + j] = gb1[j]
-            for i in range(ni):
-                grad[i * nh + j] = gw1[i, j]
+        for j in range(hp):
+            gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
+        gp[ni + 2, 0] = gb2
         return sq / size * mse_scale
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
@@ -402,6 +397,21 @@ if AVAILABLE:
                 prev[m] = gm
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _pad(flat, padded, ni, nh, hp, into):
+        """A parameter vector (W1 [ni, nh], b1, W2, b2) to rows of ``hp`` (``into``), or back;
+        the padding is left as it is (``fit_agents`` zeroes it)."""
+        for r in range(ni + 2):
+            for j in range(nh):
+                if into:
+                    padded[r * hp + j] = flat[r * nh + j]
+                else:
+                    flat[r * nh + j] = padded[r * hp + j]
+        if into:
+            padded[(ni + 2) * hp] = flat[(ni + 2) * nh]
+        else:
+            flat[(ni + 2) * nh] = padded[(ni + 2) * hp]
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def fit_agents(
         idx, x, y, mask, length, size, theta, step, prev, epochs, mse, calm, diverged,
         ni, nh, no, opts, mse_scale, tolerance, min_epochs_below, epoch_cap, lanes_below,
@@ -415,7 +425,9 @@ if AVAILABLE:
         w = np.zeros((3 * nh + 4) * cap)
         hp = -(-nh // 8) * 8
         short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
-        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((2 * ni + 5, hp))
+        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((2, hp))
+        dp = (ni + 3) * hp  # padded parameter rows
+        tp, sp, vp, gp = np.zeros(dp), np.zeros(dp), np.zeros(dp), np.zeros(dp)
         xt, yt, wt = np.zeros((ni, cap)), np.zeros((no, cap)), np.zeros(cap)
         grad = np.zeros(d)
         fann = (opts & FANN_RULE) != 0
@@ -433,17 +445,26 @@ if AVAILABLE:
             n_calm = calm[p]
             e = epochs[p]
             bad = False
+            lanes = n <= short
+            if lanes:  # the fit runs on padded copies: no per-epoch re-layout
+                _pad(th, tp, ni, nh, hp, True)
+                _pad(st, sp, ni, nh, hp, True)
+                _pad(pv, vp, ni, nh, hp, True)
+            t2, g2 = tp.reshape((ni + 3, hp)), gp.reshape((ni + 3, hp))
             while True:
-                if n <= short:
+                if lanes:
                     err = _epoch_lanes(
-                        x[p], yt, wt, n, size[p], th, grad, ni, nh, hp, opts, mse_scale, wl, rows,
-                        pw,
-                    )  # fmt: skip
+                        x[p], yt, wt, n, size[p], t2, g2, ni, nh, hp, opts, mse_scale, wl, rows, pw
+                    )
+                    _rprop(tp, gp, sp, vp, fann)  # the padding moves too: put back to 0
+                    for r in range(ni + 3):
+                        for j in range(nh if r < ni + 2 else 1, hp):
+                            tp[r * hp + j] = 0.0
                 else:
                     err = _epoch_one(
                         xt, yt, wt, n, size[p], th, grad, ni, nh, no, opts, mse_scale, w
                     )
-                _rprop(th, grad, st, pv, fann)
+                    _rprop(th, grad, st, pv, fann)
                 e += 1
                 settled = abs(err - last) < tolerance  # False at the first epoch (NaN)
                 n_calm = n_calm + 1 if settled else 0
@@ -453,6 +474,10 @@ if AVAILABLE:
                     break
                 if n_calm >= 2 or (err < tolerance and e >= min_epochs_below) or e >= epoch_cap:
                     break
+            if lanes:
+                _pad(th, tp, ni, nh, hp, False)
+                _pad(st, sp, ni, nh, hp, False)
+                _pad(pv, vp, ni, nh, hp, False)
             if not bad:
                 for m in range(d):
                     if not math.isfinite(th[m]):
