@@ -102,14 +102,14 @@ def test_the_kernel_keeps_fanns_stopping_rules():
 
 @needs_numba
 def test_the_layouts_are_the_same_fit_in_other_orders(monkeypatch):
-    """Short datasets of wide networks take the hidden-unit layout by default (the widths here,
-    37, 32 and 27, straddle LANES_BELOW); forced either way, the fits agree but for the order of
+    """Short datasets of wide networks take the hidden-unit layout by default (the lengths here,
+    48, 43 and 38, straddle LANES_BELOW); forced either way, the fits agree but for the order of
     sums."""
-    assert kernel.LANES_BELOW == 32
+    assert kernel.LANES_BELOW == 44
     runs = []
     for below in (kernel.LANES_BELOW, 0, 10**6):
         monkeypatch.setattr(kernel, "LANES_BELOW", below)
-        f, theta = fitting("numba", False, True, True, "tanh", "fann", 300)
+        f, theta = fitting("numba", False, True, True, "tanh", "fann", 300, width=48)
         runs.append((fit_to_end(f, theta), f))
     for theta, f in runs[1:]:
         np.testing.assert_array_equal(f.epochs, runs[0][1].epochs)

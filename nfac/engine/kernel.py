@@ -50,7 +50,7 @@ EXP_LIMIT = 708.0
 # in networks of LANES_MIN_UNITS hidden units or more (5 units would fill 5 of 8 lanes): measured
 # crossovers in benchmarks/RESULTS.md. Read by nfac.engine.fit at every call, so a benchmark can
 # set LANES_BELOW = 0 (never) to time the sample-major layout from the same state.
-LANES_BELOW, LANES_MIN_UNITS = 32, 16
+LANES_BELOW, LANES_MIN_UNITS = 44, 16
 
 # option bits of a fit
 SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
