@@ -6,12 +6,17 @@ update, with the same rules and switches as the torch path (``nfac.engine.fit``)
 ``fann``, the squared and tanh error functions, FANN's convergence bookkeeping,
 ``clip_derivative`` and LeCun units. Agents are independent, so a call over several agents
 splits them across threads (``threads``), each agent computed by one thread from start to end.
+Loops run over the samples (SIMD lanes over samples), except on datasets shorter than
+``LANES_BELOW`` in networks of ``LANES_MIN_UNITS`` hidden units or more, where they run over the
+hidden units (``_epoch_lanes``): at 13-40 samples a loop over samples is mostly set-up.
 
 What holds numerically (tested in ``tests/test_kernel.py``):
 
 - a given agent's fit is a function of that agent's data, parameters and Rprop state only: the
   same in a population of any size, in any order, on any number of threads, bit for bit (each
   agent is one thread's sequential loop over its own copy of its data);
+- the two layouts sum in different orders, so their fits agree to the last bits, not bitwise;
+  which one a fit uses depends only on its own dataset's length and its network;
 - against the torch path the arithmetic differs in the last bits: sums are taken in another
   order, the sigmoid's exp is this module's own (Cephes' rational form, within ~1e-15 relative
   of torch's), and a tanh output is 2 sigmoid(2y) - 1. Rprop only reads gradient signs, so the
