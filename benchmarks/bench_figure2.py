@@ -37,10 +37,10 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
 
 from nfac.campaign import define
+from nfac.cli.compose import compose_command
 from nfac.config import from_dict
 from nfac.engine.population import PopulationRun
 
@@ -55,9 +55,7 @@ except ImportError:  # an engine without the compiled kernel (e.g. an older chec
 
 
 def definition(name: str) -> dict:
-    with initialize_config_module("conf", version_base="1.3"):
-        cfg = compose("campaign", overrides=[f"campaign={name}"])
-    return OmegaConf.to_container(cfg.campaign, resolve=True)
+    return compose_command("campaign", [f"campaign={name}"])["campaign"]
 
 
 def with_overrides(cfg: dict, overrides: list[str]) -> dict:

@@ -245,6 +245,11 @@ def _check_bounds(cfg: TrainConfig) -> None:
     require(last < SEED_LIMIT, "seed", cfg.seed, allowed)
 
 
+def is_int(value: Any) -> bool:
+    """An integer, not a bool (``True`` is an ``int`` to Python, never a seed count)."""
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
 _KINDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
 
 
@@ -256,7 +261,7 @@ def _fits(value: Any, kind: Any) -> bool:
     if kind is bool:
         return isinstance(value, bool)
     if kind is int:
-        return isinstance(value, int) and not isinstance(value, bool)
+        return is_int(value)
     if kind is float:
         return isinstance(value, int | float) and not isinstance(value, bool)
     if kind is Path:

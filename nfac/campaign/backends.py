@@ -10,8 +10,8 @@ from importlib.util import find_spec
 
 import joblib
 
-from nfac.campaign.spec import CampaignError, is_int
-from nfac.config import require
+from nfac.campaign.spec import CampaignError
+from nfac.config import is_int, require
 
 BACKENDS = ("loky", "dask", "ray", "sequential")
 # optional backends: the module each needs, and how to install it (pyproject's extras)

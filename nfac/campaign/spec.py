@@ -18,6 +18,7 @@ from nfac.config import (
     TrainConfig,
     compose_plain,
     from_dict,
+    is_int,
     require,
 )
 from nfac.tuned import apply_tuned
@@ -30,11 +31,6 @@ SETTINGS = (
 
 class CampaignError(ConfigError):
     """An unusable campaign definition or directory; the message is one line."""
-
-
-def is_int(value: Any) -> bool:
-    """An integer, not a bool (``True`` is an ``int`` to Python, never a seed count)."""
-    return isinstance(value, int) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)

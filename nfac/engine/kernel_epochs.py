@@ -1,0 +1,373 @@
+"""The compiled passes behind ``nfac.engine.kernel``: the sigmoid, the forward pass, one epoch
+of a fit in each of the two layouts (samples in the SIMD lanes, ``_epoch_one``; hidden units in
+them, ``_epoch_lanes``), and the Rprop step. ``nfac.engine.kernel`` says what holds numerically.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # the torch path serves machines where numba is missing or cannot compile
+    import numba
+    from numba import njit
+except ImportError:  # pragma: no cover - exercised only without numba
+    numba = None
+
+ETA_PLUS, ETA_MINUS, STEP_MAX, STEP_MIN = 1.2, 0.5, 50.0, 0.0
+FANN_STEP_FLOOR, FANN_WEIGHT_LIMIT = 1e-4, 1500.0
+CLIP, SATURATION = 0.98, 17.0
+LOG2E, C1, C2 = 1.4426950408889634, 6.93145751953125e-1, 1.42860682030941723212e-6
+P0, P1, P2 = 1.26177193074810590878e-4, 3.02994407707441961300e-2, 9.99999999999999999910e-1
+Q0, Q1 = 3.00198505138664455042e-6, 2.52448340349684104192e-3
+Q2, Q3 = 2.27265548208155028766e-1, 2.00000000000000000009e0
+EXP_LIMIT = 708.0
+# option bits of a fit
+SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
+
+_FLAGS = {"reassoc", "contract", "nsz"}  # no nnan/ninf: divergence must stay visible
+
+AVAILABLE = numba is not None
+
+
+if AVAILABLE:
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _sigmoid(v, k, bits, out, h):
+        """out[j] = 1 / (1 + exp(-v[j])) for j < h, in loops that vectorise: Cody-Waite
+        reduction x = n ln2 + r, |r| <= ln2 / 2, Cephes' rational exp(r) = (Q + rP) / (Q - rP)
+        (P, Q polynomials in r^2; error ~1e-16), 2^n built in the exponent bits (``bits`` is
+        the float64 view of the int64 ``k``), and one division: s = (Q - rP) / ((Q - rP) +
+        2^n (Q + rP)). ``v`` is overwritten (scratch); ``out`` must not be ``v`` (aliased arrays
+        do not vectorise)."""
+        for j in range(h):
+            x = -v[j]
+            xc = min(max(x, -EXP_LIMIT), EXP_LIMIT)
+            n = math.floor(xc * LOG2E + 0.5)
+            r = (xc - n * C1) - n * C2
+            rr = r * r
+            rp = r * ((P0 * rr + P1) * rr + P2)
+            q = ((Q0 * rr + Q1) * rr + Q2) * rr + Q3
+            k[j] = (np.int64(n) + 1023) << 52
+            den = q - rp
+            out[j] = q + rp if x == x else x  # NaN stays NaN: divergence must show
+            v[j] = den
+        for j in range(h):
+            out[j] = v[j] / (v[j] + out[j] * bits[j])
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _forward(xt, n, theta, ni, nh, opts, w):
+        """The network's output on ``n`` samples ``xt [ni, T]``, one output: s = sigmoid(k (x W1
+        + b1)), y = s (2A W2) + (b2 - A sum W2), then tanh(y) = 2 sigmoid(2y) - 1 for a
+        squashed output. ``w`` is flat scratch (``scratch_size``); returns its views (s
+        ``[nh * n]``, hidden unit j at ``s[j n : (j + 1) n]``, the output ``[n]``, and two
+        free rows). All hidden units' sigmoids are one long loop."""
+        lecun = opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
+        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh
+        cap = w.shape[0] // (3 * nh + 4)
+        big = nh * cap
+        s, z = w[: nh * n], w[big : big + nh * n]
+        kb = w[2 * big : 2 * big + nh * n]
+        out, row1 = w[3 * big : 3 * big + n], w[3 * big + cap : 3 * big + cap + n]
+        row2, row3 = w[3 * big + 2 * cap : 3 * big + 2 * cap + n], w[3 * big + 3 * cap :]
+        for j in range(nh):
+            zj = z[j * n : (j + 1) * n]
+            bj = theta[a + j]
+            if ni == 4 and not lecun:  # both worlds: one fused pass
+                w0, w1, w2, w3 = theta[j], theta[nh + j], theta[2 * nh + j], theta[3 * nh + j]
+                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
+                for t in range(n):
+                    zj[t] = bj + w0 * x0[t] + w1 * x1[t] + w2 * x2[t] + w3 * x3[t]
+                continue
+            for t in range(n):
+                zj[t] = bj
+            for i in range(ni):
+                wij = theta[i * nh + j]
+                xi = xt[i]
+                for t in range(n):
+                    zj[t] += wij * xi[t]
+            if lecun:
+                for t in range(n):
+                    zj[t] *= slope
+        _sigmoid(z, kb.view(np.int64), kb, s, nh * n)  # (z apart from s: aliasing would not
+        acc = 0.0  # vectorise)
+        for j in range(nh):
+            acc += theta[b + j]
+        bias = theta[c] - gain * acc
+        for t in range(n):
+            out[t] = bias
+        for j in range(nh):
+            w2 = theta[b + j] * (2.0 * gain)
+            sj = s[j * n : (j + 1) * n]
+            for t in range(n):
+                out[t] += sj[t] * w2
+        if opts & SQUASH:
+            row3 = row3[:n]
+            for t in range(n):
+                row1[t] = 2.0 * out[t]
+            _sigmoid(row1, row3.view(np.int64), row3, row2, n)
+            for t in range(n):
+                out[t] = 2.0 * row2[t] - 1.0
+        return s, out, row1, row2
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _epoch_one(xt, yt, wt, n, size, theta, grad, ni, nh, no, opts, mse_scale, w):
+        """One epoch's MSE (at ``theta``) and gradient (into ``grad``) of one agent whose ``n``
+        samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]``, sample
+        weights ``wt [T]``. Every loop runs over the samples, contiguous, so it vectorises.
+        ``w`` is scratch: ``s [nh, T]``, then rows for z, the outputs, their gradient, the
+        exp's 2^k bits and dL/dz."""
+        squash, clipped = opts & SQUASH, opts & CLIPPED
+        tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
+        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh * no
+        for m in range(grad.shape[0]):
+            grad[m] = 0.0
+        s, out, g, gz = _forward(xt, n, theta, ni, nh, opts, w)
+        sq = 0.0
+        for o in range(1):
+            yo = yt[o]
+            for t in range(n):
+                diff = (yo[t] - out[t]) * wt[t]
+                sq += diff * diff
+                g[t] = diff
+            if tanh_error:
+                for t in range(n):
+                    d = g[t] / 2 if squash else g[t]
+                    if abs(d) < 0.9999999:
+                        e = math.log((1 + d) / (1 - d))
+                    else:
+                        e = SATURATION * (1.0 if d > 0 else -1.0)
+                    g[t] = e * wt[t]
+            for t in range(n):  # d loss / d output (times the output's derivative)
+                gt = -g[t]
+                if squash:
+                    yc = min(max(out[t], -CLIP), CLIP) if clipped else out[t]
+                    gt = gt * (1 - yc * yc)
+                g[t] = gt
+            gb2 = 0.0
+            for t in range(n):
+                gb2 += g[t]
+            grad[c + o] = gb2
+            for j in range(nh):
+                sj = s[j * n : (j + 1) * n]
+                acc = 0.0
+                for t in range(n):
+                    acc += sj[t] * g[t]
+                grad[b + j * no + o] = acc * (2 * gain) - gb2 * gain  # h^T g
+        # hidden layer: dL/dz = sum_o g_o (2A W2) * k s (1 - s), clipped s in [0.01, 0.99]
+        lo, hi = (1.0 - CLIP) / 2, (1.0 + CLIP) / 2
+        for j in range(nh):
+            sj = s[j * n : (j + 1) * n]
+            if ni == 4 and not lecun:  # both worlds: one fused pass
+                w2 = theta[b + j] * 2.0
+                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
+                a0 = a1 = a2 = a3 = ab = 0.0
+                if clipped:
+                    for t in range(n):
+                        sc = min(max(sj[t], lo), hi)
+                        gzt = g[t] * w2 * (sc - sc * sc)
+                        a0 += x0[t] * gzt
+                        a1 += x1[t] * gzt
+                        a2 += x2[t] * gzt
+                        a3 += x3[t] * gzt
+                        ab += gzt
+                else:
+                    for t in range(n):
+                        gzt = g[t] * w2 * (sj[t] - sj[t] * sj[t])
+                        a0 += x0[t] * gzt
+                        a1 += x1[t] * gzt
+                        a2 += x2[t] * gzt
+                        a3 += x3[t] * gzt
+                        ab += gzt
+                grad[j], grad[nh + j], grad[2 * nh + j], grad[3 * nh + j] = a0, a1, a2, a3
+                grad[a + j] = ab
+                continue
+            if no == 1:
+                w2 = theta[b + j * no] * (2.0 * gain)
+                for t in range(n):
+                    gz[t] = g[t] * w2
+            else:  # pragma: no cover - every network here has one output
+                return np.nan
+            if clipped:
+                for t in range(n):
+                    sc = min(max(sj[t], lo), hi)
+                    gz[t] *= sc - sc * sc
+            else:
+                for t in range(n):
+                    gz[t] *= sj[t] - sj[t] * sj[t]
+            if lecun:
+                for t in range(n):
+                    gz[t] *= slope
+            for i in range(ni):
+                xi = xt[i]
+                acc = 0.0
+                for t in range(n):
+                    acc += xi[t] * gz[t]
+                grad[i * nh + j] = acc
+            acc = 0.0
+            for t in range(n):
+                acc += gz[t]
+            grad[a + j] = acc
+        return sq / size * mse_scale
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _epoch_lanes(xp, yt, wt, n, size, tp, gp, ni, nh, hp, opts, mse_scale, w, rows, pw):
+        """``_epoch_one`` for short datasets (``n`` under ``LANES_BELOW``), its loops running over
+        the hidden units instead of the samples: a loop over 30 samples is mostly set-up and
+        scalar remainder, one over ``hp`` units (``nh`` rounded up to 8 float64 lanes) is whole
+        vectors. Inputs stay sample-major (``xp [T, ni]``, the population's own rows); the
+        activations are ``s [n, hp]``. Parameters and gradient are padded rows, ``tp, gp [ni +
+        3, hp]``: W1's rows, b1, W2, then b2 alone (``fit_agents`` keeps the padding at 0, so a
+        padded unit adds exact zeros to the output; its gradient is never used). ``w [3, T hp]``,
+        ``rows [5, T]`` and ``pw [2, hp]`` are scratch. Per-unit gradient sums run over the
+        samples in order."""
+        squash, clipped = opts & SQUASH, opts & CLIPPED
+        tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
+        w1, b1, w2r = tp[:ni], tp[ni], tp[ni + 1]
+        gw1, gb1, gw2 = gp[:ni], gp[ni], gp[ni + 1]
+        w2, w2s = pw[0], pw[1]
+        acc = 0.0
+        for j in range(hp):
+            w2[j] = w2r[j] * (2.0 * gain)
+            w2s[j] = w2[j] * slope
+            acc += w2r[j]
+        bias = tp[ni + 2, 0] - gain * acc
+        z, sg, kb = w[0], w[1], w[2]
+        out, g, row1, row2, row3 = rows[0], rows[1], rows[2], rows[3], rows[4, :n]
+        for t in range(n):
+            zr = z[t * hp : (t + 1) * hp]
+            if ni == 4:  # both worlds
+                x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
+                for j in range(hp):
+                    zr[j] = (
+                        b1[j] + x0 * w1[0, j] + x1 * w1[1, j] + x2 * w1[2, j] + x3 * w1[3, j]
+                    ) * slope  # slope 1 without LeCun units: exact
+            else:
+                for j in range(hp):
+                    zr[j] = b1[j]
+                for i in range(ni):
+                    xi = xp[t, i]
+                    for j in range(hp):
+                        zr[j] += xi * w1[i, j]
+                for j in range(hp):
+                    zr[j] *= slope
+        _sigmoid(z, kb.view(np.int64), kb, sg, n * hp)
+        for t in range(n):
+            sr = sg[t * hp : (t + 1) * hp]
+            o = 0.0
+            for j in range(hp):
+                o += sr[j] * w2[j]
+            out[t] = bias + o
+        if squash:
+            for t in range(n):
+                row1[t] = 2.0 * out[t]
+            _sigmoid(row1, row3.view(np.int64), row3, row2, n)
+            for t in range(n):
+                out[t] = 2.0 * row2[t] - 1.0
+        sq = 0.0
+        for t in range(n):
+            diff = (yt[0, t] - out[t]) * wt[t]
+            sq += diff * diff
+            g[t] = diff
+        if tanh_error:
+            for t in range(n):
+                d = g[t] / 2 if squash else g[t]
+                if abs(d) < 0.9999999:
+                    e = math.log((1 + d) / (1 - d))
+                else:
+                    e = SATURATION * (1.0 if d > 0 else -1.0)
+                g[t] = e * wt[t]
+        gb2 = 0.0
+        for t in range(n):  # d loss / d output (times the output's derivative)
+            gt = -g[t]
+            if squash:
+                yc = min(max(out[t], -CLIP), CLIP) if clipped else out[t]
+                gt = gt * (1 - yc * yc)
+            g[t] = gt
+            gb2 += gt
+        lo, hi = ((1.0 - CLIP) / 2, (1.0 + CLIP) / 2) if clipped else (-np.inf, np.inf)
+        for j in range(hp):
+            gb1[j] = 0.0
+            gw2[j] = 0.0
+            for i in range(ni):
+                gw1[i, j] = 0.0
+        for t in range(n):
+            gt = g[t]
+            sr = sg[t * hp : (t + 1) * hp]
+            if ni == 4:
+                x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
+                for j in range(hp):
+                    sv = sr[j]
+                    sc = min(max(sv, lo), hi)
+                    gz = gt * w2s[j] * (sc - sc * sc)
+                    gw2[j] += sv * gt
+                    gb1[j] += gz
+                    gw1[0, j] += x0 * gz
+                    gw1[1, j] += x1 * gz
+                    gw1[2, j] += x2 * gz
+                    gw1[3, j] += x3 * gz
+            else:
+                for j in range(hp):
+                    sv = sr[j]
+                    sc = min(max(sv, lo), hi)
+                    gz = gt * w2s[j] * (sc - sc * sc)
+                    gw2[j] += sv * gt
+                    gb1[j] += gz
+                    for i in range(ni):
+                        gw1[i, j] += xp[t, i] * gz
+        for j in range(hp):
+            gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
+        gp[ni + 2, 0] = gb2
+        return sq / size * mse_scale
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _rprop(theta, grad, step, prev, fann):
+        """One Rprop step on every weight, written with selects (no branches) so it vectorises:
+        FANN's variant (``fann``) or iRprop-, exactly as ``nfac.engine.rprop`` states them."""
+        d = theta.shape[0]
+        if fann:
+            for m in range(d):
+                gm = grad[m]
+                changed = gm * prev[m] < 0
+                st = max(step[m], FANN_STEP_FLOOR)
+                st = max(st * ETA_MINUS, STEP_MIN) if changed else min(st * ETA_PLUS, STEP_MAX)
+                gm = 0.0 if changed else gm
+                step[m] = st
+                w = theta[m] - st if gm > 0 else theta[m] + st
+                theta[m] = min(max(w, -FANN_WEIGHT_LIMIT), FANN_WEIGHT_LIMIT)
+                prev[m] = gm
+        else:
+            for m in range(d):
+                gm = grad[m]
+                agreement = gm * prev[m]
+                st = step[m]
+                grown = min(st * ETA_PLUS, STEP_MAX)
+                shrunk = max(st * ETA_MINUS, STEP_MIN)
+                st = grown if agreement > 0 else (shrunk if agreement < 0 else st)
+                gm = 0.0 if agreement < 0 else gm
+                step[m] = st
+                w = theta[m]
+                theta[m] = w - st if gm > 0 else (w + st if gm < 0 else w)
+                prev[m] = gm
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _pad(flat, padded, ni, nh, hp, into):
+        """A parameter vector (W1 [ni, nh], b1, W2, b2) to rows of ``hp`` (``into``), or back;
+        the padding is left as it is (``fit_agents`` zeroes it)."""
+        for r in range(ni + 2):
+            for j in range(nh):
+                if into:
+                    padded[r * hp + j] = flat[r * nh + j]
+                else:
+                    flat[r * nh + j] = padded[r * hp + j]
+        if into:
+            padded[(ni + 2) * hp] = flat[(ni + 2) * nh]
+        else:
+            flat[(ni + 2) * nh] = padded[(ni + 2) * hp]
