@@ -114,6 +114,33 @@ if AVAILABLE:
         return s, out, row1, row2
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _output_gradient(y, out, wt, g, n, squash, clipped, tanh_error):
+        """The output's error on ``n`` samples, both layouts' way: returns the weighted squared
+        error and leaves in ``g`` d loss / d output times the output's derivative (FANN's tanh
+        error function if ``tanh_error``; a squashed output's derivative clipped if
+        ``clipped``)."""
+        sq = 0.0
+        for t in range(n):
+            diff = (y[t] - out[t]) * wt[t]
+            sq += diff * diff
+            g[t] = diff
+        if tanh_error:
+            for t in range(n):
+                d = g[t] / 2 if squash else g[t]
+                if abs(d) < 0.9999999:
+                    e = math.log((1 + d) / (1 - d))
+                else:
+                    e = SATURATION * (1.0 if d > 0 else -1.0)
+                g[t] = e * wt[t]
+        for t in range(n):  # d loss / d output (times the output's derivative)
+            gt = -g[t]
+            if squash:
+                yc = min(max(out[t], -CLIP), CLIP) if clipped else out[t]
+                gt = gt * (1 - yc * yc)
+            g[t] = gt
+        return sq
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _epoch_one(xt, yt, wt, n, size, theta, grad, ni, nh, no, opts, mse_scale, w):
         """One epoch's MSE (at ``theta``) and gradient (into ``grad``) of one agent whose ``n``
         samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]``, sample
@@ -130,25 +157,7 @@ if AVAILABLE:
         s, out, g, gz = _forward(xt, n, theta, ni, nh, opts, w)
         sq = 0.0
         for o in range(1):
-            yo = yt[o]
-            for t in range(n):
-                diff = (yo[t] - out[t]) * wt[t]
-                sq += diff * diff
-                g[t] = diff
-            if tanh_error:
-                for t in range(n):
-                    d = g[t] / 2 if squash else g[t]
-                    if abs(d) < 0.9999999:
-                        e = math.log((1 + d) / (1 - d))
-                    else:
-                        e = SATURATION * (1.0 if d > 0 else -1.0)
-                    g[t] = e * wt[t]
-            for t in range(n):  # d loss / d output (times the output's derivative)
-                gt = -g[t]
-                if squash:
-                    yc = min(max(out[t], -CLIP), CLIP) if clipped else out[t]
-                    gt = gt * (1 - yc * yc)
-                g[t] = gt
+            sq += _output_gradient(yt[o], out, wt, g, n, squash, clipped, tanh_error)
             gb2 = 0.0
             for t in range(n):
                 gb2 += g[t]
@@ -271,27 +280,10 @@ if AVAILABLE:
             _sigmoid(row1, row3.view(np.int64), row3, row2, n)
             for t in range(n):
                 out[t] = 2.0 * row2[t] - 1.0
-        sq = 0.0
-        for t in range(n):
-            diff = (yt[0, t] - out[t]) * wt[t]
-            sq += diff * diff
-            g[t] = diff
-        if tanh_error:
-            for t in range(n):
-                d = g[t] / 2 if squash else g[t]
-                if abs(d) < 0.9999999:
-                    e = math.log((1 + d) / (1 - d))
-                else:
-                    e = SATURATION * (1.0 if d > 0 else -1.0)
-                g[t] = e * wt[t]
+        sq = _output_gradient(yt[0], out, wt, g, n, squash, clipped, tanh_error)
         gb2 = 0.0
-        for t in range(n):  # d loss / d output (times the output's derivative)
-            gt = -g[t]
-            if squash:
-                yc = min(max(out[t], -CLIP), CLIP) if clipped else out[t]
-                gt = gt * (1 - yc * yc)
-            g[t] = gt
-            gb2 += gt
+        for t in range(n):
+            gb2 += g[t]
         lo, hi = ((1.0 - CLIP) / 2, (1.0 + CLIP) / 2) if clipped else (-np.inf, np.inf)
         for j in range(hp):
             gb1[j] = 0.0
