@@ -16,7 +16,6 @@ import pandas as pd
 import pytest
 
 from nfac.config import compose
-from nfac.engine.fit import resolve_backend
 from nfac.engine.population import COLUMNS, PopulationRun
 
 # Measured on these cases: at most 2.2e-12 relative (last bits grown through the fits and, on
@@ -68,37 +67,41 @@ def assert_same(ours: pd.DataFrame, theirs: pd.DataFrame) -> None:
         np.testing.assert_allclose(ours[column], theirs[column], rtol=RTOL, err_msg=column)
 
 
-def kernel_or_skip(agent: str) -> None:
-    """NFAC's engine on the torch fit path parts from the reference (test_nfac_torch_path)."""
-    if agent == "nfac" and resolve_backend("auto") != "numba":
-        pytest.skip("numba is not available: NFAC's fits run on the torch path")
+# NFAC's two fit paths (numba falls back to torch where it is missing); CACLA does not fit
+PATHS = [("nfac", "agent.fit_backend=numba"), ("nfac", "agent.fit_backend=torch"), ("cacla", "")]
 
 
 @pytest.mark.parametrize("world", ["acrobot", "cartpole"])
-@pytest.mark.parametrize("agent", ["nfac", "cacla"])
-def test_engine_equals_reference(agent, world):
-    kernel_or_skip(agent)
+@pytest.mark.parametrize(("agent", "path"), PATHS)
+def test_engine_equals_reference(agent, path, world):
     ours = reference(agent, world, *CASES[agent])
     assert list(ours.episode) == list(range(1, int(CASES[agent][0].split("=")[1]) + 1))
-    assert_same(ours, engine(agent, world, *CASES[agent]))
+    assert_same(ours, engine(agent, world, *CASES[agent], *filter(None, [path])))
     if agent == "nfac":  # the fits really ran
         assert (ours.epochs > 0).all() and (ours.fitted_iterations > 0).all()
 
 
-@pytest.mark.parametrize(("agent", "world"), [("nfac", "cartpole"), ("cacla", "acrobot")])
-def test_a_seed_inside_a_population_of_3_equals_the_reference(agent, world):
-    kernel_or_skip(agent)
+@pytest.mark.parametrize(
+    ("agent", "world", "path"),
+    [
+        ("nfac", "cartpole", "agent.fit_backend=numba"),
+        ("nfac", "cartpole", "agent.fit_backend=torch"),
+        ("cacla", "acrobot", ""),
+    ],
+)
+def test_a_seed_inside_a_population_of_3_equals_the_reference(agent, world, path):
     ours = reference(agent, world, *CASES[agent])
-    assert_same(ours, engine(agent, world, *CASES[agent], population=3))
+    case = (*CASES[agent], *filter(None, [path]))
+    assert_same(ours, engine(agent, world, *case, population=3))
 
 
-def test_nfac_switches_equal_reference():
+@pytest.mark.parametrize("path", ["agent.fit_backend=numba", "agent.fit_backend=torch"])
+def test_nfac_switches_equal_reference(path):
     """NFAC's switches the reference covers, each away from its default."""
     switches = ("agent.discount=per_decision", "agent.actor_on_nonpositive=false",
                 "agent.critic_from_scratch=false", "agent.persist_actor_rprop=true")  # fmt: skip
-    kernel_or_skip("nfac")
     case = (*CASES["nfac"][1:], "episodes=5", *switches)
-    assert_same(reference("nfac", "acrobot", *case), engine("nfac", "acrobot", *case))
+    assert_same(reference("nfac", "acrobot", *case), engine("nfac", "acrobot", *case, path))
 
 
 @pytest.mark.parametrize("world", ["acrobot", "cartpole"])
@@ -132,16 +135,3 @@ def test_what_the_reference_does_not_cover_is_refused(agent, overrides, message)
     module = importlib.import_module(f"nfac.reference.{agent}")
     with pytest.raises(ValueError, match=message):
         module.train(compose(agent, "cartpole", "episodes=1", "population=1", *overrides))
-
-
-@pytest.mark.xfail(strict=True, reason="engine bug: NFAC's torch fit path steps on rounding noise")
-def test_nfac_torch_path():
-    """Where no explored action did better than expected, every actor target is the actor's own
-    output and the update should leave the actor as it is. The torch path takes those targets
-    from the outputs computed while acting (a [1, 1, in] batch) and fits on a [1, N, in] batch:
-    the two differ in the last bit here and there, and iRprop-, following signs only, turns that
-    noise into whole steps of 0.1 (episode 2 of seed 0: the actor moved where the kernel's,
-    whose outputs are bitwise the same both times, stayed). Expected to fail until fixed."""
-    case = (*CASES["nfac"][1:], "episodes=3", "agent.fit_backend=torch")
-    ours = reference("nfac", "acrobot", *case, seed=0)
-    assert_same(ours, engine("nfac", "acrobot", *case, seed=0))

@@ -67,7 +67,7 @@ class _WorkingSet:
         self.idx, self.rows = idx, torch.from_numpy(idx)
         width = int(fit.length[idx].max())
         self.x, self.y = fit.x[self.rows, :width], fit.y[self.rows, :width]
-        self.mask = fit.mask[self.rows, :width]
+        self.mask, self.own = fit.mask[self.rows, :width], fit.own[self.rows, :width]
         self.size = torch.from_numpy(fit.size[idx]).to(torch.float64)
         self.params = theta[self.rows]
         self.rprop = RpropState(fit.rprop.step[self.rows], fit.rprop.prev_grad[self.rows])
@@ -108,6 +108,11 @@ class Fitting:
         self.x = torch.zeros(n, capacity, net.inputs, dtype=torch.float64)
         self.y = torch.zeros(n, capacity, net.outputs, dtype=torch.float64)
         self.mask = torch.zeros(n, capacity, 1, dtype=torch.float64)
+        # targets that are the net's own outputs at the fit's start: the torch path takes them
+        # from its first epoch's forward pass (an output computed in another batch shape can
+        # differ in the last bit, and Rprop, following signs, would step on that noise)
+        self.own = torch.zeros(n, capacity, 1, dtype=torch.bool)
+        self.first = np.zeros(n, dtype=bool)  # no epoch yet on the torch path
         self.size = np.zeros(n, dtype=np.int64)  # samples that count (mask 1)
         self.length = np.zeros(n, dtype=np.int64)  # dataset length (the mask may zero some)
         self.rprop = RpropState.fresh(n, net.size)
@@ -140,17 +145,23 @@ class Fitting:
         mask: torch.Tensor,
         lengths: np.ndarray,
         keep_rprop: bool = False,
+        own: torch.Tensor | None = None,
     ) -> None:
         """Begin fits for agents ``idx`` on inputs ``x [k, N, in]``, targets ``y [k, N, out]``,
         sample weights ``mask [k, N, 1]`` (0 or 1) whose first ``lengths`` samples are the
         agents' datasets; with a fresh Rprop state, or (``keep_rprop``) the one the agents'
-        previous fit ended with, as FANN keeps it inside the network."""
+        previous fit ended with, as FANN keeps it inside the network. ``own [k, N, 1]`` marks
+        targets that are the net's own outputs at the start (``y`` holds them as computed
+        elsewhere; the fit uses its own computation of them)."""
         if len(idx) == 0:
             return
         self.flush(np.unique(width_class(lengths)))  # their classes gain members
         t, width = torch.from_numpy(idx), x.shape[1]
-        self.x[t], self.y[t], self.mask[t] = 0.0, 0.0, 0.0
+        self.x[t], self.y[t], self.mask[t], self.own[t] = 0.0, 0.0, 0.0, False
         self.x[t, :width], self.y[t, :width], self.mask[t, :width] = x, y, mask
+        if own is not None:
+            self.own[t, :width] = own
+        self.first[idx] = True
         self.length[idx] = lengths
         self.size[idx] = mask.sum(dim=(1, 2)).to(torch.int64).numpy()
         if not keep_rprop:
@@ -234,6 +245,7 @@ class Fitting:
                 kernel.LANES_BELOW if net.hidden >= kernel.LANES_MIN_UNITS else 0,
             )
             self.active[active] = False
+            self.first[active] = False  # the kernel's outputs are the same in any batch
             ended.append(active)
             bad.append(diverged[active])
         return np.concatenate(ended), np.concatenate(bad)
@@ -241,6 +253,12 @@ class Fitting:
     def _epoch(self, w: _WorkingSet) -> tuple[np.ndarray, np.ndarray]:
         """One Rprop epoch of a working set; returns (fit ended, diverged) aligned with it."""
         out, cache = self.net.forward(w.weights, w.x)
+        first = np.flatnonzero(self.first[w.idx])
+        if len(first):  # own-output targets from this very forward pass: their error is 0
+            rows = torch.from_numpy(first)
+            w.y[rows] = torch.where(w.own[rows], out[rows], w.y[rows])
+            self.y[w.rows[rows], : w.y.shape[1]] = w.y[rows]
+            self.first[w.idx[first]] = False
         diff = (w.y - out).mul_(w.mask)
         mse = (diff * diff).sum(dim=(1, 2)).div_(w.size).mul_(self.mse_scale).numpy()
         signal = (

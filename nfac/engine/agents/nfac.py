@@ -87,6 +87,7 @@ class NFAC(Learners):
             d["valid"] * use,
             self.buffer.length[idx],
             keep_rprop=self.cfg.persist_actor_rprop,
+            own=~improved | (d["a"] == d["u"]),  # toward pi(s) itself: delta <= 0, or greedy
         )
         self.iteration[idx] = 0
         self.iteration_error[idx] = np.nan
