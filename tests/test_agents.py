@@ -90,7 +90,7 @@ def test_nfac_full_update_ends_and_reports():
     hand_built_episode(agent)
     agent.end_episode(np.array([0]))
     for _ in range(1000):
-        up = agent.work()
+        up = agent.advance_updates()
         if len(up.idx):
             break
     assert list(up.idx) == [0] and not agent.busy[0]

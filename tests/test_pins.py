@@ -105,7 +105,7 @@ def test_actor_targets_use_the_critic_before_its_update():
         [1.0, 1.0, 1.0], [1.0, 1.0, 1.0], actor_epochs=5, critic_epochs=30, fitted_iterations=2
     )
     agent.end_episode(np.array([0]))  # deltas 1 - 0.5 > 0: targets a
-    while not len(agent.work().idx):
+    while not len(agent.advance_updates().idx):
         pass
     v = agent.critic.output(agent.theta_critic, torch.full((1, 3, 4), 0.1, dtype=torch.float64))
     assert (v > 0.6).all()  # the critic moved toward 1: its own deltas now differ
@@ -125,7 +125,7 @@ def test_an_update_ends_and_reports_its_numbers():
     agent.end_episode(np.array([0]))
     calls = 0
     while True:
-        up, calls = agent.work(), calls + 1
+        up, calls = agent.advance_updates(), calls + 1
         if len(up.idx):
             break
     assert list(up.idx) == [0] and not agent.busy[0] and agent.buffer.length[0] == 0
@@ -142,7 +142,7 @@ def fitted_iterations(**kw) -> int:
         [0.1, 0.0, 1.0], [0.0, 0.0, 1.0], actor_epochs=5, critic_epochs=5, **kw
     )
     agent.end_episode(np.array([0]))
-    while not len((up := agent.work()).idx):
+    while not len((up := agent.advance_updates()).idx):
         pass
     return int(up.fitted_iterations[0])
 
@@ -349,6 +349,6 @@ def test_figure2_draws_its_curves(tmp_path):
 def test_cacla_reports_the_mean_squared_delta_of_its_episode():
     agent, _, _ = cacla_step(False, 3.0)  # one decision, delta = 3 - V(s) = 3 (V = 0)
     agent.end_episode(np.array([0]))
-    up = agent.work()
+    up = agent.advance_updates()
     assert up.idx.tolist() == [0] and up.critic_error[0] == pytest.approx(9.0)
     assert agent.sq_delta[0] == 0.0 and agent.decisions[0] == 0  # reset for the next episode

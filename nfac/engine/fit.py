@@ -36,7 +36,7 @@ from nfac.engine.nets import MLP
 from nfac.engine.rprop import RULES, RpropState
 
 SATURATION = 17.0  # FANN's value for the tanh error of a saturated difference
-NONE = np.zeros(0, dtype=np.int64)
+NO_AGENTS = np.zeros(0, dtype=np.int64)
 MIN_WIDTH = 16
 CHUNK_ELEMENTS = 1 << 17  # hidden activations per batched epoch: ~1 MB of float64 per tensor
 
@@ -120,7 +120,7 @@ class Fitting:
         self.epochs = np.zeros(n, dtype=np.int64)
         self.mse = np.full(n, np.nan)
         self.calm = np.zeros(n, dtype=np.int64)
-        self._empty = NONE  # started with nothing to fit: done with 0 epochs at the next epoch
+        self._empty = NO_AGENTS  # started with nothing to fit: done with 0 epochs at the next epoch
         self._work: dict[tuple[int, int], _WorkingSet] = {}  # by (width class, chunk start)
         self._theta: torch.Tensor | None = None
 
@@ -182,7 +182,7 @@ class Fitting:
         those whose numbers diverged (NaN or infinity).
         """
         ended, bad = [self._empty], [np.zeros(len(self._empty), dtype=bool)]
-        self._empty = NONE
+        self._empty = NO_AGENTS
         if resolve_backend(backend or self.backend) == "numba" and self.net.outputs == 1:
             try:
                 return self._whole_fits(theta, ended, bad, threads)

@@ -125,7 +125,7 @@ class PopulationRun:
 
     def _finish_updates(self) -> int:
         """Record the episodes whose update just ended; start their agents' next episode."""
-        up = self.agent.work()
+        up = self.agent.advance_updates()
         idx = up.idx
         if len(idx) == 0:
             return 0

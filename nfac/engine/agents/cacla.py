@@ -17,7 +17,7 @@ import numpy as np
 import torch
 
 from nfac.config import CaclaConfig
-from nfac.engine.agents.common import AgentSpec, Learners, Updates, rows
+from nfac.engine.agents.common import AgentSpec, Learners, Updates, index_tensor
 
 
 class CACLA(Learners):
@@ -33,11 +33,11 @@ class CACLA(Learners):
 
     def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = torch.from_numpy(obs)[:, None, :]
-        u = self.actor.output(self.theta_actor[rows(idx)], x)[:, 0, 0].numpy()
+        u = self.actor.output(self.theta_actor[index_tensor(idx)], x)[:, 0, 0].numpy()
         return u, self.explore(u, idx, self.streams)
 
     def observe(self, idx, s, u, a, r, discount, s2, absorbing) -> None:
-        t = rows(idx)
+        t = index_tensor(idx)
         x, x2 = torch.from_numpy(s)[:, None, :], torch.from_numpy(s2)[:, None, :]
         col = lambda v: torch.from_numpy(np.asarray(v, dtype=np.float64))[:, None, None]  # noqa: E731
 
@@ -73,8 +73,8 @@ class CACLA(Learners):
         finite = np.isfinite(delta_np) & torch.isfinite(actor).all(1).numpy()
         self.diverged[idx] |= ~(finite & torch.isfinite(critic).all(1).numpy())
 
-    def work(self) -> Updates:
-        out = super().work()
+    def advance_updates(self) -> Updates:
+        out = super().advance_updates()
         idx = out.idx
         out.critic_error = self.sq_delta[idx] / np.maximum(self.decisions[idx], 1)
         self.sq_delta[idx], self.decisions[idx] = 0.0, 0

@@ -32,7 +32,7 @@ def networks(cfg, obs_dim: int) -> tuple[MLP, MLP]:
     )
 
 
-def rows(idx: np.ndarray) -> torch.Tensor:
+def index_tensor(idx: np.ndarray) -> torch.Tensor:
     return torch.from_numpy(np.asarray(idx, dtype=np.int64))
 
 
@@ -46,7 +46,7 @@ class Updates:
     epochs: np.ndarray
 
     @classmethod
-    def trivial(cls, idx: np.ndarray) -> Updates:
+    def without_fit(cls, idx: np.ndarray) -> Updates:
         k = len(idx)
         return cls(idx, np.full(k, np.nan), np.zeros(k, np.int64), np.zeros(k, np.int64))
 
@@ -76,7 +76,7 @@ class AgentSpec:
 class Agents:
     """P agents of one kind: each draws from its own streams; ``busy`` agents are updating
     between episodes, ``diverged`` ones are frozen. Agents that learn nothing after an episode
-    (online ones, random) report its end at the next ``work()``."""
+    (online ones, random) report its end at the next ``advance_updates()``."""
 
     def __init__(self, cfg, spec: AgentSpec):
         n = len(spec.explore_rngs)
@@ -89,9 +89,9 @@ class Agents:
     def end_episode(self, idx: np.ndarray) -> None:
         self._ended = np.concatenate([self._ended, idx])
 
-    def work(self) -> Updates:
+    def advance_updates(self) -> Updates:
         idx, self._ended = self._ended, np.zeros(0, dtype=np.int64)
-        return Updates.trivial(idx)
+        return Updates.without_fit(idx)
 
 
 class Learners(Agents):

@@ -9,10 +9,10 @@ After each episode, on that episode's transitions only (on-policy):
      or the iteration cap. The critic kept is the last iterate, or (``critic_selection=best``,
      the original's ``min_stochastic`` rule) the lowest-error one, the loop then also stopping
      after more than 10 non-improving iterations or once the error is below the tolerance.
-Agents advance through these stages independently: every call of ``work`` runs one Rprop epoch
-(torch path), or every epoch of the current fit (numba path: one fitted iteration per call), for
-every agent fitting its actor and for every agent fitting its critic, whatever iteration it is
-in, so nobody waits for the population's slowest fit.
+Agents advance through these stages independently: every call of ``advance_updates`` runs one
+Rprop epoch (torch path), or every epoch of the current fit (numba path: one fitted iteration per
+call), for every agent fitting its actor and for every agent fitting its critic, whatever
+iteration it is in, so nobody waits for the population's slowest fit.
 """
 
 from __future__ import annotations
@@ -21,9 +21,9 @@ import numpy as np
 import torch
 
 from nfac.config import NfacConfig
-from nfac.engine.agents.common import AgentSpec, Learners, Updates, rows, stacked_init
+from nfac.engine.agents.common import AgentSpec, Learners, Updates, index_tensor, stacked_init
 from nfac.engine.buffer import EpisodeBuffer
-from nfac.engine.fit import NONE, Fitting, outputs
+from nfac.engine.fit import NO_AGENTS, Fitting, outputs
 
 CRITIC_RESTART_SCALE = 0.025  # "from scratch": critic weights uniform in [-0.025, 0.025]
 PATIENCE = 10  # critic_selection=best: stop after more than this many non-improving iterations
@@ -109,13 +109,13 @@ class NFAC(Learners):
         d = self.buffer.batch(idx)
         target = d["r"] + d["discount"] * self._values(idx, d["s2"]) * (1 - d["absorbing"])
         if self.cfg.critic_from_scratch:
-            self.theta_critic[rows(idx)] = stacked_init(
+            self.theta_critic[index_tensor(idx)] = stacked_init(
                 self.critic, [self.init_rngs[i] for i in idx], CRITIC_RESTART_SCALE
             )
         self.iteration[idx] += 1
         self.critic_fit.start(idx, d["s"], target, d["valid"], self.buffer.length[idx])
 
-    def work(self) -> Updates:
+    def advance_updates(self) -> Updates:
         """One Rprop epoch for every fitting agent; returns the agents whose update ended."""
         finished = []
         threads = torch.get_num_threads()
@@ -142,7 +142,7 @@ class NFAC(Learners):
                 last |= self._keep_best(done, error)
             self._next_critic_iteration(done[~last])
             finished.append(self._stop(done[last]))
-        return Updates.concat(finished) if finished else Updates.trivial(NONE)
+        return Updates.concat(finished) if finished else Updates.without_fit(NO_AGENTS)
 
     def _keep_best(self, idx: np.ndarray, error: np.ndarray) -> np.ndarray:
         """The original's ``min_stochastic`` bookkeeping after a fitted iteration of agents
@@ -150,7 +150,7 @@ class NFAC(Learners):
         the others; returns where it stops the loop (more than 10 non-improving iterations, or
         the error below the tolerance from the third iteration on)."""
         better = error <= self.best_error[idx]
-        self.best_critic[rows(idx[better])] = self.theta_critic[rows(idx[better])]
+        self.best_critic[index_tensor(idx[better])] = self.theta_critic[index_tensor(idx[better])]
         self.best_error[idx] = np.where(better, error, self.best_error[idx])
         self.non_improving[idx] = np.where(better, 0, self.non_improving[idx] + 1)
         below = (error < self.cfg.iteration_tolerance) & (self.iteration[idx] >= 3)
@@ -159,7 +159,7 @@ class NFAC(Learners):
     def _stop(self, idx: np.ndarray, diverged: bool = False) -> Updates:
         """End the update of agents ``idx`` (finished, or diverged and frozen from now on)."""
         if self.cfg.critic_selection == "best" and not diverged and len(idx):
-            self.theta_critic[rows(idx)] = self.best_critic[rows(idx)]
+            self.theta_critic[index_tensor(idx)] = self.best_critic[index_tensor(idx)]
             self.iteration_error[idx] = self.best_error[idx]
         self.diverged[idx] |= diverged
         self.busy[idx] = False
