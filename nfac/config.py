@@ -270,6 +270,17 @@ def _fits(value: Any, kind: Any) -> bool:
     return isinstance(value, origin)
 
 
+def _kinds(hint: Any) -> tuple:
+    return typing.get_args(hint) if typing.get_origin(hint) in (Union, UnionType) else (hint,)
+
+
+def describe(hint: Any) -> str:
+    """What a setting of type ``hint`` must be, in words: ``an integer or null``."""
+    words = {type(None): "null", dict: "a mapping", list: "a list", **_KINDS}
+    kinds = (typing.get_origin(k) or k for k in _kinds(hint))
+    return " or ".join(words.get(k, getattr(k, "__name__", str(k))) for k in kinds)
+
+
 def to_config(
     cls: type,
     values: dict[str, Any],
@@ -293,13 +304,9 @@ def to_config(
             require(isinstance(value, dict | None), prefix + key, value, "a mapping", error)
             kwargs[key] = to_config(hint, dict(value or {}), f"{prefix}{key}.", error)
             continue
-        kinds = typing.get_args(hint) if typing.get_origin(hint) in (Union, UnionType) else (hint,)
+        kinds = _kinds(hint)
         if not any(_fits(value, k) for k in kinds):
-            words = " or ".join(
-                _KINDS.get(k, "null" if k is type(None) else getattr(k, "__name__", str(k)))
-                for k in kinds
-            )
-            require(False, prefix + key, value, words, error)
+            require(False, prefix + key, value, describe(hint), error)
         kwargs[key] = float(value) if float in kinds and isinstance(value, int) else value
     return cls(**kwargs)
 

@@ -12,6 +12,7 @@ import yaml
 
 import envs
 from envs.tasks import TASKS
+from nfac.cli.compose import compose_command
 from nfac.config import (
     AGENT_CONFIGS,
     AGENTS,
@@ -115,3 +116,25 @@ def test_composition_checks_keys_and_types_against_the_config_classes(override, 
         compose("nfac", "acrobot", override)
     with pytest.raises(ConfigError, match="unknown setting agent.variance"):
         compose("nfac", "acrobot", "agent.variance=true")  # a CACLA setting on NFAC
+
+
+@pytest.mark.parametrize(
+    ("command", "override", "message"),
+    [
+        ("train", "seed=abc", "invalid seed='abc': must be an integer"),
+        ("train", "tuned=[1]", "invalid tuned=[1]: must be a string or null"),
+        ("campaign", "workers=abc", "invalid workers='abc': must be an integer or null"),
+        ("campaign", "fresh=maybe", "invalid fresh='maybe': must be true or false"),
+        ("tune", "trials=abc", "invalid trials='abc': must be an integer"),
+        ("tune", "triasl=3", "unknown setting triasl; known: agent, baseline"),
+        ("tune", "sampler.seed=x", "invalid sampler.seed='x': must be an integer or null"),
+    ],
+)
+def test_every_command_config_is_typed_by_its_schema(command, override, message):
+    """The commands' roots (conf/train.yaml, campaign.yaml, tune.yaml) extend schemas built from
+    the config classes: a bad key or type is refused while composing, in one line."""
+    import nfac.cli.tune  # noqa: F401  (registers tune_schema, as nfac-tune does)
+
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        compose_command(command, [override])
+    assert compose_command(command, [])  # and the shipped configs compose

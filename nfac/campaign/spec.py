@@ -23,10 +23,25 @@ from nfac.config import (
 )
 from nfac.tuned import apply_tuned
 
-SETTINGS = (
-    *("name", "preset", "seed", "seeds", "agents", "worlds", "episodes", "chunk_size"),
-    "overrides",
-)
+
+@dataclass
+class CampaignSpec:
+    """The shape of a campaign definition (``sweeps/campaign/*.yaml``); ``define`` checks its
+    values. ``overrides``: per agent or ``<agent>-<world>``, settings merged over each composed
+    run (``agent: {...}``, ``tuned: <file>``)."""
+
+    name: str | None = None  # required (define refuses a definition without it)
+    preset: str = "default"
+    seed: int = 0
+    seeds: int | None = None  # required
+    agents: list[str] | None = None  # required, and so are worlds and their episodes
+    worlds: list[str] | None = None
+    episodes: dict[str, int] | None = None
+    chunk_size: int = 25
+    overrides: dict[str, Any] | None = None
+
+
+SETTINGS = tuple(f.name for f in dataclasses.fields(CampaignSpec))
 
 
 class CampaignError(ConfigError):

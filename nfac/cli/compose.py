@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import dataclasses
 import typing
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from hydra import compose as hydra_compose
@@ -13,21 +15,66 @@ from hydra import initialize_config_module
 from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from omegaconf import OmegaConf
+from omegaconf import MISSING, OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
-from nfac.config import _KINDS, AGENT_CONFIGS, ConfigError, EnvConfig
+from nfac.config import AGENT_CONFIGS, ConfigError, EnvConfig, TrainConfig, describe
 from nfac.tuned import apply_tuned
 
 
+def command_schema(name: str, *parts: type, skip: tuple[str, ...] = (), **extra: Any) -> type:
+    """A command's root schema: the fields of the config classes ``parts`` (a run's
+    ``TrainConfig`` first; ``agent`` is typed by the schema its group selects), less ``skip``,
+    plus the command's own ``extra`` settings (``name=type``). Every value comes from the
+    command's YAML, so the schema holds types, not defaults."""
+    fields, seen = [], set(skip)
+    for part in parts:
+        hints = typing.get_type_hints(part)
+        for f in dataclasses.fields(part):
+            if f.name not in seen:
+                seen.add(f.name)
+                kind = Any if f.name == "agent" else hints[f.name]
+                kind = str if kind is Path else kind  # plain data, as the YAML gives it
+                fields.append((f.name, kind, dataclasses.field(default=MISSING)))
+    fields += [(key, kind, dataclasses.field(default=MISSING)) for key, kind in extra.items()]
+    return dataclasses.make_dataclass(name, fields)
+
+
+@dataclass
+class DaskSettings:
+    scheduler_address: str | None = None
+
+
+@dataclass
+class CampaignCommand:
+    """``conf/campaign.yaml``: the definition (``sweeps/campaign/<name>.yaml``, shaped as
+    ``nfac.campaign.spec.CampaignSpec``) and how to run it. The definition stays untyped here:
+    a typed node refuses deletions (``~campaign.overrides``), and ``nfac.campaign.define``
+    checks every key and value of it before anything runs; ``check_runner`` checks the rest."""
+
+    campaign: Any = MISSING
+    preset: str | None = None
+    out: str = MISSING
+    checkpoint_every: int = MISSING
+    fresh: bool = MISSING
+    backend: str = MISSING
+    workers: int | None = None
+    dask: DaskSettings = dataclasses.field(default_factory=DaskSettings)
+    progress: bool = MISSING
+
+
 def register_schemas() -> None:
-    """The config dataclasses as Hydra schemas (``agent/<name>_schema``, ``env/schema``), which
-    ``conf/agent/*.yaml`` and ``conf/env/*.yaml`` extend: the dataclasses hold every default, and
-    composing checks every key and type against them."""
+    """The config dataclasses as Hydra schemas, which the YAML files extend: ``agent/<name>_schema``
+    and ``env/schema`` (``conf/agent/``, ``conf/env/``), ``train_schema`` and ``campaign_schema``
+    (the commands' roots; ``nfac.cli.tune`` adds ``tune_schema``). The dataclasses hold every
+    default, and composing checks every key and type against them."""
     store = ConfigStore.instance()
     for name, cls in AGENT_CONFIGS.items():
         store.store(group="agent", name=f"{name}_schema", node=cls)
     store.store(group="env", name="schema", node=EnvConfig)
+    train = command_schema("TrainCommand", TrainConfig, tuned=str | None)
+    store.store(name="train_schema", node=train)
+    store.store(name="campaign_schema", node=CampaignCommand)
 
 
 def schema_error(e: BaseException) -> ConfigError | None:
@@ -43,8 +90,9 @@ def schema_error(e: BaseException) -> ConfigError | None:
     if isinstance(e, ConfigAttributeError | ConfigKeyError):
         known = ", ".join(sorted(f.name for f in dataclasses.fields(cls))) if cls else "?"
         return ConfigError(f"unknown setting {e.full_key}; known: {known}")
-    kind = _KINDS.get(typing.get_type_hints(cls).get(key)) if cls else None
-    return ConfigError(f"invalid {e.full_key}={e.value!r}: must be {kind or 'another value'}")
+    hint = typing.get_type_hints(cls).get(key) if cls else None
+    kind = describe(hint) if hint is not None else "another value"
+    return ConfigError(f"invalid {e.full_key}={e.value!r}: must be {kind}")
 
 
 def compose_command(config_name: str, overrides: list[str]) -> dict[str, Any]:
