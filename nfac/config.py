@@ -331,9 +331,13 @@ def as_plain(cfg: TrainConfig) -> dict[str, Any]:
 def compose_plain(overrides: list[str]) -> dict[str, Any]:
     """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
     syntax) as plain data, every setting resolved, with a ``tuned=<file>`` merged in."""
+    return as_plain(_composed(overrides))
+
+
+def _composed(overrides: list[str]) -> TrainConfig:
     from nfac.cli.compose import compose_plain as compose_conf  # Hydra stays in nfac.cli
 
-    return as_plain(from_dict(compose_conf(list(overrides))))
+    return from_dict(compose_conf(list(overrides)))
 
 
 def compose(agent: str, world: str, *overrides: str) -> TrainConfig:
@@ -341,4 +345,4 @@ def compose(agent: str, world: str, *overrides: str) -> TrainConfig:
     defaults, ``conf/per_world/``, the preset's settings, a ``tuned=<file>`` if given, then
     ``overrides`` in Hydra's ``key=value`` syntax, e.g. ``compose("nfac", "acrobot",
     "preset=original", "agent.gamma=0.9", "population=16")``."""
-    return from_dict(compose_plain([f"agent={agent}", f"env={world}", *overrides]))
+    return _composed([f"agent={agent}", f"env={world}", *overrides])
