@@ -133,8 +133,6 @@ def test_composition_checks_keys_and_types_against_the_config_classes(override, 
 def test_every_command_config_is_typed_by_its_schema(command, override, message):
     """The commands' roots (conf/train.yaml, campaign.yaml, tune.yaml) extend schemas built from
     the config classes: a bad key or type is refused while composing, in one line."""
-    import nfac.cli.tune  # noqa: F401  (registers tune_schema, as nfac-tune does)
-
     with pytest.raises(ConfigError, match=re.escape(message)):
         compose_command(command, [override])
     assert compose_command(command, [])  # and the shipped configs compose

@@ -66,8 +66,10 @@ class CampaignCommand:
 def register_schemas() -> None:
     """The config dataclasses as Hydra schemas, which the YAML files extend: ``agent/<name>_schema``
     and ``env/schema`` (``conf/agent/``, ``conf/env/``), ``train_schema`` and ``campaign_schema``
-    (the commands' roots; ``nfac.cli.tune`` adds ``tune_schema``). The dataclasses hold every
-    default, and composing checks every key and type against them."""
+    and ``tune_schema`` (the commands' roots). The dataclasses hold every default, and composing
+    checks every key and type against them."""
+    from nfac.tune.config import TuneConfig  # the tuning layer, not Hydra: imported on use
+
     store = ConfigStore.instance()
     for name, cls in AGENT_CONFIGS.items():
         store.store(group="agent", name=f"{name}_schema", node=cls)
@@ -75,6 +77,11 @@ def register_schemas() -> None:
     train = command_schema("TrainCommand", TrainConfig, tuned=str | None)
     store.store(name="train_schema", node=train)
     store.store(name="campaign_schema", node=CampaignCommand)
+    # a run's settings and the study's, its space named by a string
+    tune = command_schema(
+        "TuneCommand", TrainConfig, TuneConfig, skip=("train", "space", "fixed"), space=str
+    )
+    store.store(name="tune_schema", node=tune)
 
 
 def schema_error(e: BaseException) -> ConfigError | None:

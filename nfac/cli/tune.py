@@ -10,28 +10,21 @@ from typing import Any
 
 import hydra
 import optuna
-from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from nfac import checks
 from nfac.cli import completion
-from nfac.cli.compose import agent_overrides, command_schema
+from nfac.cli.compose import agent_overrides
 from nfac.cli.errors import failed, user_errors
 from nfac.cli.preflight import preflight
-from nfac.config import ConfigError, TrainConfig
-from nfac.tune import TuneConfig, tune, tune_config
+from nfac.config import ConfigError
+from nfac.tune import tune, tune_config
 
 PROG = "nfac-tune"
 KEPT = "rerun the same command to resume"  # the study's trials stay in its storage
 
 log = logging.getLogger("nfac.tune")
-
-# conf/tune.yaml's root: a run's settings and the study's (its space named by a string)
-TuneCommand = command_schema(
-    "TuneCommand", TrainConfig, TuneConfig, skip=("train", "space", "fixed"), space=str
-)
-ConfigStore.instance().store(name="tune_schema", node=TuneCommand)
 
 
 @hydra.main(version_base="1.3", config_path="pkg://conf", config_name="tune")
