@@ -190,3 +190,24 @@ def test_the_torch_path_is_used_when_asked_or_when_the_kernel_is_missing(monkeyp
     f, theta = fitting("auto", True, False, False, "squared", "irprop-", 5)
     f.epoch(theta)
     assert f.active.any() and (f.epochs == 1).all()  # one epoch per call: the torch path
+
+
+@needs_numba
+def test_every_compiled_function_lives_in_one_module():
+    """numba's cache checks only the file a function is defined in: a cached function calling
+    compiled code from another file would keep running the old code after that file changes."""
+    import importlib
+    import pkgutil
+
+    import numba.core.registry
+
+    import nfac
+
+    homes = {}
+    for info in pkgutil.walk_packages(nfac.__path__, "nfac."):
+        module = importlib.import_module(info.name)
+        for name, value in vars(module).items():
+            if isinstance(value, numba.core.registry.CPUDispatcher):
+                homes[name] = value.py_func.__module__
+    assert "fit_agents" in homes and "_sigmoid" in homes
+    assert set(homes.values()) == {"nfac.engine.compiled"}, homes

@@ -1,4 +1,5 @@
 """Whole Rprop fits compiled with numba: one call runs every epoch of a fit, for many agents.
+This module drives them (options, threads, warm-up); the compiled code is ``nfac.engine.compiled``.
 
 Per agent, every epoch is one pass over that agent's own samples (its dataset is a few KB and
 stays in cache) that computes the forward pass, the error, the gradient and then the Rprop
@@ -18,7 +19,7 @@ What holds numerically (tested in ``tests/test_kernel.py``):
 - the two layouts sum in different orders, so their fits agree to the last bits, not bitwise;
   which one a fit uses depends only on its own dataset's length and its network;
 - against the torch path the arithmetic differs in the last bits: sums are taken in another
-  order, the sigmoid's exp is this module's own (Cephes' rational form, within ~1e-15 relative
+  order, the sigmoid's exp is the kernel's own (Cephes' rational form, within ~1e-15 relative
   of torch's), and a tanh output is 2 sigmoid(2y) - 1. Rprop only reads gradient signs, so the
   fits stay together: on the tested cases (every switch, 30 epochs) the epochs are the same,
   the MSE agrees within 1e-13 relative and the weights within 1e-12 (in practice they were
@@ -32,25 +33,14 @@ nothing compiled lives in a run's state and a pickled run resumes on either path
 
 from __future__ import annotations
 
-import math
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from nfac.engine.kernel_epochs import (
-    _FLAGS,
-    AVAILABLE,
-    CLIPPED,
-    FANN_RULE,
-    LECUN,
-    SQUASH,
-    TANH_ERROR,
-)
+from nfac.engine.compiled import AVAILABLE, CLIPPED, FANN_RULE, LECUN, SQUASH, TANH_ERROR
 
 if AVAILABLE:
-    from numba import njit
-
-    from nfac.engine.kernel_epochs import _epoch_lanes, _epoch_one, _forward, _pad, _rprop
+    from nfac.engine.compiled import fit_agents, forward_agents
 
 # datasets shorter than LANES_BELOW fit with the hidden units in the SIMD lanes (``_epoch_lanes``),
 # in networks of LANES_MIN_UNITS hidden units or more (5 units would fill 5 of 8 lanes): measured
@@ -67,99 +57,6 @@ def options(net, error: str, rule: str) -> int:
         + TANH_ERROR * (error == "tanh")
         + FANN_RULE * (rule == "fann")
     )
-
-
-if AVAILABLE:
-
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def fit_agents(
-        idx, x, y, mask, length, size, theta, step, prev, epochs, mse, calm, diverged,
-        ni, nh, no, opts, mse_scale, tolerance, min_epochs_below, epoch_cap, lanes_below,
-    ):  # fmt: skip
-        """Fit agents ``idx`` to the end (rows of the population's arrays, in place): every
-        epoch until the MSE changes by less than ``tolerance`` twice, falls below it (from
-        epoch ``min_epochs_below``), turns non-finite, or ``epoch_cap`` is reached. Datasets
-        shorter than ``lanes_below`` samples fit with ``_epoch_lanes`` (one output only)."""
-        d = theta.shape[1]
-        cap = x.shape[1]
-        w = np.zeros((3 * nh + 4) * cap)
-        hp = -(-nh // 8) * 8
-        short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
-        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((2, hp))
-        dp = (ni + 3) * hp  # padded parameter rows
-        tp, sp, vp, gp = np.zeros(dp), np.zeros(dp), np.zeros(dp), np.zeros(dp)
-        xt, yt, wt = np.zeros((ni, cap)), np.zeros((no, cap)), np.zeros(cap)
-        grad = np.zeros(d)
-        fann = (opts & FANN_RULE) != 0
-        for q in range(idx.shape[0]):
-            p = idx[q]
-            n = length[p]
-            for t in range(n):
-                for i in range(ni):
-                    xt[i, t] = x[p, t, i]
-                for o in range(no):
-                    yt[o, t] = y[p, t, o]
-                wt[t] = mask[p, t, 0]
-            th, st, pv = theta[p], step[p], prev[p]
-            last = mse[p]
-            n_calm = calm[p]
-            e = epochs[p]
-            bad = False
-            lanes = n <= short
-            if lanes:  # the fit runs on padded copies: no per-epoch re-layout
-                _pad(th, tp, ni, nh, hp, True)
-                _pad(st, sp, ni, nh, hp, True)
-                _pad(pv, vp, ni, nh, hp, True)
-            t2, g2 = tp.reshape((ni + 3, hp)), gp.reshape((ni + 3, hp))
-            while True:
-                if lanes:
-                    err = _epoch_lanes(
-                        x[p], yt, wt, n, size[p], t2, g2, ni, nh, hp, opts, mse_scale, wl, rows, pw
-                    )
-                    _rprop(tp, gp, sp, vp, fann)  # the padding moves too: put back to 0
-                    for r in range(ni + 3):
-                        for j in range(nh if r < ni + 2 else 1, hp):
-                            tp[r * hp + j] = 0.0
-                else:
-                    err = _epoch_one(
-                        xt, yt, wt, n, size[p], th, grad, ni, nh, no, opts, mse_scale, w
-                    )
-                    _rprop(th, grad, st, pv, fann)
-                e += 1
-                settled = abs(err - last) < tolerance  # False at the first epoch (NaN)
-                n_calm = n_calm + 1 if settled else 0
-                last = err
-                if not math.isfinite(err):
-                    bad = True
-                    break
-                if n_calm >= 2 or (err < tolerance and e >= min_epochs_below) or e >= epoch_cap:
-                    break
-            if lanes:
-                _pad(th, tp, ni, nh, hp, False)
-                _pad(st, sp, ni, nh, hp, False)
-                _pad(pv, vp, ni, nh, hp, False)
-            if not bad:
-                for m in range(d):
-                    if not math.isfinite(th[m]):
-                        bad = True
-                        break
-            epochs[p], mse[p], calm[p], diverged[p] = e, last, n_calm, bad
-
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def forward_agents(idx, x, length, theta, out, ni, nh, opts):
-        """Outputs ``out[q, t, 0]`` of agent ``idx[q]``'s network on its inputs ``x[q, t]``,
-        ``t < length[q]``: the fits' own forward pass."""
-        cap = x.shape[1]
-        w = np.zeros((3 * nh + 4) * cap)
-        xt = np.zeros((ni, cap))
-        for q in range(idx.shape[0]):
-            n = length[q]
-            for t in range(n):
-                for i in range(ni):
-                    xt[i, t] = x[q, t, i]
-            y = _forward(xt, n, theta[idx[q]], ni, nh, opts, w)[1]
-            for t in range(n):
-                out[q, t, 0] = y[t]
 
 
 _POOLS: dict[int, ThreadPoolExecutor] = {}  # module state, never a run's: runs pickle without it

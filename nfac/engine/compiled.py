@@ -1,6 +1,12 @@
-"""The compiled passes behind ``nfac.engine.kernel``: the sigmoid, the forward pass, one epoch
-of a fit in each of the two layouts (samples in the SIMD lanes, ``_epoch_one``; hidden units in
-them, ``_epoch_lanes``), and the Rprop step. ``nfac.engine.kernel`` says what holds numerically.
+"""Everything the fit kernel (``nfac.engine.kernel``) compiles with numba, in this one module:
+the sigmoid, the forward pass, one epoch of a fit in each of the two layouts (samples in the SIMD
+lanes, ``_epoch_one``; hidden units in them, ``_epoch_lanes``), the Rprop step, and the whole fits
+that call them (``fit_agents``, ``forward_agents``). ``nfac.engine.kernel`` says what holds
+numerically.
+
+One module, because numba's on-disk cache (``cache=True``) checks only the source file a
+function is defined in: a cached ``fit_agents`` in another file would go on running the old
+passes after an edit here (``tests/test_kernel.py`` keeps every compiled function in this file).
 """
 
 from __future__ import annotations
@@ -363,3 +369,93 @@ if AVAILABLE:
             padded[(ni + 2) * hp] = flat[(ni + 2) * nh]
         else:
             flat[(ni + 2) * nh] = padded[(ni + 2) * hp]
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def fit_agents(
+        idx, x, y, mask, length, size, theta, step, prev, epochs, mse, calm, diverged,
+        ni, nh, no, opts, mse_scale, tolerance, min_epochs_below, epoch_cap, lanes_below,
+    ):  # fmt: skip
+        """Fit agents ``idx`` to the end (rows of the population's arrays, in place): every
+        epoch until the MSE changes by less than ``tolerance`` twice, falls below it (from
+        epoch ``min_epochs_below``), turns non-finite, or ``epoch_cap`` is reached. Datasets
+        shorter than ``lanes_below`` samples fit with ``_epoch_lanes`` (one output only)."""
+        d = theta.shape[1]
+        cap = x.shape[1]
+        w = np.zeros((3 * nh + 4) * cap)
+        hp = -(-nh // 8) * 8
+        short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
+        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((2, hp))
+        dp = (ni + 3) * hp  # padded parameter rows
+        tp, sp, vp, gp = np.zeros(dp), np.zeros(dp), np.zeros(dp), np.zeros(dp)
+        xt, yt, wt = np.zeros((ni, cap)), np.zeros((no, cap)), np.zeros(cap)
+        grad = np.zeros(d)
+        fann = (opts & FANN_RULE) != 0
+        for q in range(idx.shape[0]):
+            p = idx[q]
+            n = length[p]
+            for t in range(n):
+                for i in range(ni):
+                    xt[i, t] = x[p, t, i]
+                for o in range(no):
+                    yt[o, t] = y[p, t, o]
+                wt[t] = mask[p, t, 0]
+            th, st, pv = theta[p], step[p], prev[p]
+            last = mse[p]
+            n_calm = calm[p]
+            e = epochs[p]
+            bad = False
+            lanes = n <= short
+            if lanes:  # the fit runs on padded copies: no per-epoch re-layout
+                _pad(th, tp, ni, nh, hp, True)
+                _pad(st, sp, ni, nh, hp, True)
+                _pad(pv, vp, ni, nh, hp, True)
+            t2, g2 = tp.reshape((ni + 3, hp)), gp.reshape((ni + 3, hp))
+            while True:
+                if lanes:
+                    err = _epoch_lanes(
+                        x[p], yt, wt, n, size[p], t2, g2, ni, nh, hp, opts, mse_scale, wl, rows, pw
+                    )
+                    _rprop(tp, gp, sp, vp, fann)  # the padding moves too: put back to 0
+                    for r in range(ni + 3):
+                        for j in range(nh if r < ni + 2 else 1, hp):
+                            tp[r * hp + j] = 0.0
+                else:
+                    err = _epoch_one(
+                        xt, yt, wt, n, size[p], th, grad, ni, nh, no, opts, mse_scale, w
+                    )
+                    _rprop(th, grad, st, pv, fann)
+                e += 1
+                settled = abs(err - last) < tolerance  # False at the first epoch (NaN)
+                n_calm = n_calm + 1 if settled else 0
+                last = err
+                if not math.isfinite(err):
+                    bad = True
+                    break
+                if n_calm >= 2 or (err < tolerance and e >= min_epochs_below) or e >= epoch_cap:
+                    break
+            if lanes:
+                _pad(th, tp, ni, nh, hp, False)
+                _pad(st, sp, ni, nh, hp, False)
+                _pad(pv, vp, ni, nh, hp, False)
+            if not bad:
+                for m in range(d):
+                    if not math.isfinite(th[m]):
+                        bad = True
+                        break
+            epochs[p], mse[p], calm[p], diverged[p] = e, last, n_calm, bad
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def forward_agents(idx, x, length, theta, out, ni, nh, opts):
+        """Outputs ``out[q, t, 0]`` of agent ``idx[q]``'s network on its inputs ``x[q, t]``,
+        ``t < length[q]``: the fits' own forward pass."""
+        cap = x.shape[1]
+        w = np.zeros((3 * nh + 4) * cap)
+        xt = np.zeros((ni, cap))
+        for q in range(idx.shape[0]):
+            n = length[q]
+            for t in range(n):
+                for i in range(ni):
+                    xt[i, t] = x[q, t, i]
+            y = _forward(xt, n, theta[idx[q]], ni, nh, opts, w)[1]
+            for t in range(n):
+                out[q, t, 0] = y[t]
