@@ -1,11 +1,11 @@
 """The Figure 2 campaign's cost, projected from a measured sample of real learning runs.
 
-Run: python benchmarks/bench_figure2.py [--seeds 16] [--points 0 0.05 0.2] [--window 3]
+Run: python benchmarks/bench_figure2.py [--seeds 25] [--points 0 0.05 0.2] [--window 3]
      [--agents nfac cacla random] [--worlds acrobot cartpole] [--cache DIR] [--variants ...]
 
 For each (agent, world) of ``sweeps/campaign/figure2.yaml`` (composed as ``nfac-campaign``
 composes it: ``preset=original``, per-world and tuned values read now, never hard-coded), a
-population of ``--seeds`` seeds (the campaign's first seeds) is trained for real up to each point
+population of ``--seeds`` seeds (the campaign's first seeds; by default a chunk's worth) is trained for real up to each point
 (a fraction of the run's episodes, or an episode number when >= 1), and the next ``--window``
 episodes of every agent are timed there in CPU-seconds of this process: so the datasets, fit
 lengths and fitted iterations are those of a learning run at that stage. The cost of a run is
@@ -173,7 +173,13 @@ def hours(seconds: float) -> str:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--campaign", default="figure2")
-    p.add_argument("--seeds", type=int, default=16, help="seeds in the measured sample")
+    p.add_argument(
+        "--seeds",
+        type=int,
+        default=None,
+        help="seeds in the measured sample (default: the campaign's chunk size, the population "
+        "a campaign's worker trains, so that acting and bookkeeping are shared as in a campaign)",
+    )
     p.add_argument(
         "--points",
         type=float,
@@ -202,6 +208,8 @@ def main() -> None:
     if args.worlds:
         spec["worlds"] = args.worlds
     campaign = define(spec)
+    if args.seeds is None:
+        args.seeds = campaign.chunk_size
     variants, upto = [], []
     for text in args.variants:
         body, _, limit = text.partition("@")
