@@ -29,6 +29,15 @@ P0, P1, P2 = 1.26177193074810590878e-4, 3.02994407707441961300e-2, 9.99999999999
 Q0, Q1 = 3.00198505138664455042e-6, 2.52448340349684104192e-3
 Q2, Q3 = 2.27265548208155028766e-1, 2.00000000000000000009e0
 EXP_LIMIT = 708.0
+# log(1 + f) = f - f^2/2 + s (f^2/2 + R(s^2)), s = f / (2 + f): fdlibm's method and coefficients
+LG1, LG2, LG3 = 6.666666666666735130e-01, 3.999999999940941908e-01, 2.857142874366239149e-01
+LG4, LG5 = 2.222219843214978396e-01, 1.818357216161805012e-01
+LG6, LG7 = 1.531383769920937332e-01, 1.479819860511658591e-01
+LN2_HI, LN2_LO, SQRT2 = 6.93147180369123816490e-01, 1.90821492927058770002e-10, math.sqrt(2.0)
+TANH_ERROR_LIMIT = 0.9999999  # FANN's tanh error function saturates beyond
+# float64 lanes of the vectors numba emits (256-bit, even on AVX-512 CPUs, which LLVM tunes for
+# 256): the unit layout pads hidden units to a multiple of it (to 8: 1.1x slower at 20 units)
+VECTOR = 4
 # option bits of a fit
 SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
 
@@ -61,6 +70,30 @@ if AVAILABLE:
             v[j] = den
         for j in range(h):
             out[j] = v[j] / (v[j] + out[j] * bits[j])
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _log(v, ex, n):
+        """v[t] = log(v[t]) for t < n, positive normal numbers, in loops that vectorise (a libm
+        call per sample does not): v = m 2^e with m in [sqrt(1/2), sqrt(2)), then fdlibm's
+        log(m), within an ulp. The exponent bits are read through the int64 view of ``v``;
+        ``ex`` is scratch."""
+        k = v.view(np.int64)
+        for t in range(n):
+            b = k[t]
+            ex[t] = ((b >> 52) & 0x7FF) - 1023
+            k[t] = (b & 0x000FFFFFFFFFFFFF) | 0x3FF0000000000000  # m in [1, 2)
+        for t in range(n):
+            m, e = v[t], ex[t]
+            big = m > SQRT2
+            m = m * 0.5 if big else m
+            e = e + 1.0 if big else e
+            f = m - 1.0
+            s = f / (2.0 + f)
+            z = s * s
+            w = z * z
+            r = z * (LG1 + w * (LG3 + w * (LG5 + w * LG7))) + w * (LG2 + w * (LG4 + w * LG6))
+            half = 0.5 * f * f
+            v[t] = e * LN2_HI - ((half - (s * (half + r) + e * LN2_LO)) - f)
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _forward(xt, n, theta, ni, nh, opts, w):
@@ -120,24 +153,26 @@ if AVAILABLE:
         return s, out, row1, row2
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def _output_gradient(y, out, wt, g, n, squash, clipped, tanh_error):
+    def _output_gradient(y, out, wt, g, n, squash, clipped, tanh_error, r1, r2):
         """The output's error on ``n`` samples, both layouts' way: returns the weighted squared
         error and leaves in ``g`` d loss / d output times the output's derivative (FANN's tanh
         error function if ``tanh_error``; a squashed output's derivative clipped if
-        ``clipped``)."""
+        ``clipped``). ``r1`` and ``r2`` are scratch rows of ``n``."""
         sq = 0.0
         for t in range(n):
             diff = (y[t] - out[t]) * wt[t]
             sq += diff * diff
             g[t] = diff
-        if tanh_error:
+        if tanh_error:  # log((1 + d) / (1 - d)) where |d| < the limit, else +-SATURATION
             for t in range(n):
                 d = g[t] / 2 if squash else g[t]
-                if abs(d) < 0.9999999:
-                    e = math.log((1 + d) / (1 - d))
-                else:
-                    e = SATURATION * (1.0 if d > 0 else -1.0)
-                g[t] = e * wt[t]
+                d = min(max(d, -TANH_ERROR_LIMIT), TANH_ERROR_LIMIT)  # the log's argument
+                r1[t] = (1 + d) / (1 - d)  # in [5e-8, 2e7]
+            _log(r1, r2, n)
+            for t in range(n):
+                d = g[t] / 2 if squash else g[t]
+                e = SATURATION * (1.0 if d > 0 else -1.0)
+                g[t] = (r1[t] if abs(d) < TANH_ERROR_LIMIT else e) * wt[t]
         for t in range(n):  # d loss / d output (times the output's derivative)
             gt = -g[t]
             if squash:
@@ -163,7 +198,10 @@ if AVAILABLE:
         s, out, g, gz = _forward(xt, n, theta, ni, nh, opts, w)
         sq = 0.0
         for o in range(1):
-            sq += _output_gradient(yt[o], out, wt, g, n, squash, clipped, tanh_error)
+            free = w[nh * (w.shape[0] // (3 * nh + 4)) :]  # the forward pass is done with z
+            sq += _output_gradient(
+                yt[o], out, wt, g, n, squash, clipped, tanh_error, free[:n], free[n : 2 * n]
+            )
             gb2 = 0.0
             for t in range(n):
                 gb2 += g[t]
@@ -234,8 +272,8 @@ if AVAILABLE:
     def _epoch_lanes(xp, yt, wt, n, size, tp, gp, ni, nh, hp, opts, mse_scale, w, rows, pw):
         """``_epoch_one`` for short datasets (``n`` under ``LANES_BELOW``), its loops running over
         the hidden units instead of the samples: a loop over 30 samples is mostly set-up and
-        scalar remainder, one over ``hp`` units (``nh`` rounded up to 8 float64 lanes) is whole
-        vectors. Inputs stay sample-major (``xp [T, ni]``, the population's own rows); the
+        scalar remainder, one over ``hp`` units (``nh`` rounded up to a multiple of ``VECTOR``) is
+        whole vectors. Inputs stay sample-major (``xp [T, ni]``, the population's own rows); the
         activations are ``s [n, hp]``. Parameters and gradient are padded rows, ``tp, gp [ni +
         3, hp]``: W1's rows, b1, W2, then b2 alone (``fit_agents`` keeps the padding at 0, so a
         padded unit adds exact zeros to the output; its gradient is never used). ``w [3, T hp]``,
@@ -286,7 +324,7 @@ if AVAILABLE:
             _sigmoid(row1, row3.view(np.int64), row3, row2, n)
             for t in range(n):
                 out[t] = 2.0 * row2[t] - 1.0
-        sq = _output_gradient(yt[0], out, wt, g, n, squash, clipped, tanh_error)
+        sq = _output_gradient(yt[0], out, wt, g, n, squash, clipped, tanh_error, z[:n], kb[:n])
         gb2 = 0.0
         for t in range(n):
             gb2 += g[t]
@@ -382,7 +420,7 @@ if AVAILABLE:
         d = theta.shape[1]
         cap = x.shape[1]
         w = np.zeros((3 * nh + 4) * cap)
-        hp = -(-nh // 8) * 8
+        hp = -(-nh // VECTOR) * VECTOR
         short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
         wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((2, hp))
         dp = (ni + 3) * hp  # padded parameter rows

@@ -43,7 +43,7 @@ if AVAILABLE:
     from nfac.engine.compiled import fit_agents, forward_agents
 
 # datasets shorter than LANES_BELOW fit with the hidden units in the SIMD lanes (``_epoch_lanes``),
-# in networks of LANES_MIN_UNITS hidden units or more (5 units would fill 5 of 8 lanes): measured
+# in networks of LANES_MIN_UNITS hidden units or more (the actor's 5 units pad to 8): measured
 # crossovers in benchmarks/RESULTS.md. Read by nfac.engine.fit at every call, so a benchmark can
 # set LANES_BELOW = 0 (never) to time the sample-major layout from the same state.
 LANES_BELOW, LANES_MIN_UNITS = 44, 16
