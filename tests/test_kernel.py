@@ -211,3 +211,18 @@ def test_every_compiled_function_lives_in_one_module():
                 homes[name] = value.py_func.__module__
     assert "fit_agents" in homes and "_sigmoid" in homes
     assert set(homes.values()) == {"nfac.engine.compiled"}, homes
+
+
+@needs_numba
+def test_the_kernels_log_is_within_two_ulp_over_the_tanh_errors_range():
+    """FANN's tanh error takes log((1 + d) / (1 - d)), |d| < 0.9999999: arguments in [5e-8, 2e7]."""
+    from nfac.engine.compiled import _log
+
+    rng = np.random.default_rng(0)
+    v = np.exp(rng.uniform(np.log(5e-8), np.log(2e7), size=100_000))
+    v = np.concatenate([v, [1.0, 2.0, 0.5, np.sqrt(2.0), np.nextafter(np.sqrt(2.0), 2.0)]])
+    out = v.copy()
+    _log(out, np.zeros_like(v), len(v))
+    ref = np.log(v)
+    assert out[-5] == 0.0  # log(1) exactly
+    assert np.all(np.abs(out - ref) <= 2 * np.spacing(np.abs(ref)))
