@@ -110,6 +110,10 @@ class LearnerConfig:
     lecun: bool = False  # hidden units sqrt(3) tanh(0.6585 x), N(0, sqrt(fan_in)/2) weights
     standard_score: bool = False  # inputs z-scored online by each agent's running statistics
     time_input: bool = False  # the fraction of the episode elapsed as an extra input
+    # engine (not what is learned): numba runs NFAC's whole fits and CACLA's steps compiled, torch
+    # in batched tensor operations (NFAC: one epoch per call); auto = numba where it is installed
+    # and compiles (nfac/engine/fit.py, kernel.py). The two paths differ in the last bits.
+    fit_backend: str = "auto"
 
     NAME: ClassVar[str] = ""
 
@@ -121,6 +125,7 @@ class LearnerConfig:
         require(0 <= self.epsilon <= 1, "agent.epsilon", self.epsilon, "in [0, 1]")
         require(self.sigma > 0, "agent.sigma", self.sigma, "> 0")
         _one_of(self, "discount", ("per_step", "per_decision"))
+        _one_of(self, "fit_backend", ("auto", "numba", "torch"))
 
 
 @dataclass
@@ -144,9 +149,6 @@ class NfacConfig(LearnerConfig):
     fann_convergence: bool = False  # tanh-output MSE on halved errors; MSE < tol from epoch 3
     persist_actor_rprop: bool = False  # the actor's Rprop state carried across episodes (FANN)
     critic_selection: str = "last"  # or "best": lowest-error iterate, <= 10 non-improving ones
-    # engine (not what is learned): numba runs whole fits compiled, torch one batched epoch per
-    # call; auto = numba where it is installed and compiles (nfac/engine/fit.py, kernel.py)
-    fit_backend: str = "auto"
 
     def validate(self) -> None:
         super().validate()
@@ -161,7 +163,6 @@ class NfacConfig(LearnerConfig):
         )
         _one_of(self, "rprop", ("irprop-", "fann"))
         _one_of(self, "critic_selection", ("last", "best"))
-        _one_of(self, "fit_backend", ("auto", "numba", "torch"))
 
 
 @dataclass

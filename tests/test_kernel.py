@@ -162,6 +162,19 @@ def test_a_seed_alone_equals_it_in_a_population_bit_for_bit(world):
 
 
 @needs_numba
+@pytest.mark.parametrize("world", ["acrobot", "cartpole"])
+def test_a_cacla_seed_alone_equals_it_in_a_population_bit_for_bit(world):
+    """CACLA's compiled decisions (agent.fit_backend=numba), as preset=original runs them."""
+    case = ("preset=original", "episodes=6", "agent.fit_backend=numba")
+    together = PopulationRun(compose("cacla", world, *case, "seed=5", "population=4"))
+    alone = PopulationRun(compose("cacla", world, *case, "seed=7", "population=1"))
+    df = together.run()
+    exact(df[df.seed == 7], alone.run())
+    assert torch.equal(together.agent.theta_actor[2], alone.agent.theta_actor[0])
+    assert torch.equal(together.agent.theta_critic[2], alone.agent.theta_critic[0])
+
+
+@needs_numba
 def test_a_run_pickles_without_compiled_objects_and_resumes_identically():
     whole = PopulationRun(compose("nfac", "cartpole", *BASE, "seed=1", "population=3")).run()
     run = PopulationRun(compose("nfac", "cartpole", *BASE, "seed=1", "population=3"))

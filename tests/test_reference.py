@@ -26,6 +26,7 @@ EXACT = ["agent", "env", "seed", "episode", "steps", "goal", "best", "fitted_ite
          "epochs", "diverged"]  # fmt: skip
 FLOAT = ["return", "critic_error"]
 SEED = 5  # alone, and the middle seed of a population of 3
+BACKENDS = ("numba", "torch")
 
 # Small settings keep each case to a second or two, and the agreement lasts some episodes only
 # (which is why these are few, and the seed a fixed one):
@@ -67,8 +68,8 @@ def assert_same(ours: pd.DataFrame, theirs: pd.DataFrame) -> None:
         np.testing.assert_allclose(ours[column], theirs[column], rtol=RTOL, err_msg=column)
 
 
-# NFAC's two fit paths (numba falls back to torch where it is missing); CACLA does not fit
-PATHS = [("nfac", "agent.fit_backend=numba"), ("nfac", "agent.fit_backend=torch"), ("cacla", "")]
+# both agents' two update paths (numba falls back to torch where it is missing)
+PATHS = [(agent, f"agent.fit_backend={path}") for agent in ("nfac", "cacla") for path in BACKENDS]
 
 
 @pytest.mark.parametrize("world", ["acrobot", "cartpole"])
@@ -86,7 +87,8 @@ def test_engine_equals_reference(agent, path, world):
     [
         ("nfac", "cartpole", "agent.fit_backend=numba"),
         ("nfac", "cartpole", "agent.fit_backend=torch"),
-        ("cacla", "acrobot", ""),
+        ("cacla", "acrobot", "agent.fit_backend=numba"),
+        ("cacla", "acrobot", "agent.fit_backend=torch"),
     ],
 )
 def test_a_seed_inside_a_population_of_3_equals_the_reference(agent, world, path):
@@ -104,21 +106,24 @@ def test_nfac_switches_equal_reference(path):
     assert_same(reference("nfac", "acrobot", *case), engine("nfac", "acrobot", *case, path))
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("world", ["acrobot", "cartpole"])
-def test_cacla_as_the_original_code_ran_equals_reference(world):
+def test_cacla_as_the_original_code_ran_equals_reference(world, backend):
     """Every CACLA switch as preset=original sets it: the per-decision discount, per-connection
     rates, clipped derivatives, LeCun units; z-scored and time inputs (Acrobot), CACLA+Var
     (Cartpole)."""
     case = ("preset=original", "episodes=6")
-    assert_same(reference("cacla", world, *case), engine("cacla", world, *case))
+    ours = engine("cacla", world, *case, f"agent.fit_backend={backend}")
+    assert_same(reference("cacla", world, *case), ours)
 
 
 @pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning")
-def test_a_diverging_cacla_is_frozen_at_the_same_episode():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_diverging_cacla_is_frozen_at_the_same_episode(backend):
     case = ("episodes=8", "agent.alpha_actor=1000", "agent.alpha_critic=1000")
     ours = reference("cacla", "cartpole", *case)
     assert ours.diverged.iloc[-1] and not ours.diverged.iloc[:-1].any() and len(ours) < 8
-    assert_same(ours, engine("cacla", "cartpole", *case))
+    assert_same(ours, engine("cacla", "cartpole", *case, f"agent.fit_backend={backend}"))
 
 
 @pytest.mark.parametrize(

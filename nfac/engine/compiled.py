@@ -184,34 +184,39 @@ if AVAILABLE:
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _epoch_one(xt, yt, wt, n, size, theta, grad, ni, nh, no, opts, mse_scale, w):
         """One epoch's MSE (at ``theta``) and gradient (into ``grad``) of one agent whose ``n``
-        samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]``, sample
-        weights ``wt [T]``. Every loop runs over the samples, contiguous, so it vectorises.
-        ``w`` is scratch: ``s [nh, T]``, then rows for z, the outputs, their gradient, the
-        exp's 2^k bits and dL/dz."""
-        squash, clipped = opts & SQUASH, opts & CLIPPED
-        tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
+        samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]`` (one
+        output), sample weights ``wt [T]``. Every loop runs over the samples, contiguous, so it
+        vectorises. ``w`` is scratch: ``s [nh, T]``, then rows for z, the outputs, their
+        gradient, the exp's 2^k bits and dL/dz."""
+        squash, clipped, tanh_error = opts & SQUASH, opts & CLIPPED, opts & TANH_ERROR
+        s, out, g, gz = _forward(xt, n, theta, ni, nh, opts, w)
+        free = w[nh * (w.shape[0] // (3 * nh + 4)) :]  # the forward pass is done with z
+        sq = _output_gradient(
+            yt[0], out, wt, g, n, squash, clipped, tanh_error, free[:n], free[n : 2 * n]
+        )
+        _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts)
+        return sq / size * mse_scale
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts):
+        """The gradient (into ``grad``) of a loss whose derivative w.r.t. the output's input is
+        ``g [n]`` (the output's derivative included), from the activations ``s`` of
+        ``_forward`` on ``xt``; ``gz [n]`` is scratch. Loops over the samples, as
+        ``_epoch_one``'s."""
+        clipped, lecun = opts & CLIPPED, opts & LECUN
         gain = math.sqrt(3.0) if lecun else 1.0
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
-        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh * no
-        for m in range(grad.shape[0]):
-            grad[m] = 0.0
-        s, out, g, gz = _forward(xt, n, theta, ni, nh, opts, w)
-        sq = 0.0
-        for o in range(1):
-            free = w[nh * (w.shape[0] // (3 * nh + 4)) :]  # the forward pass is done with z
-            sq += _output_gradient(
-                yt[o], out, wt, g, n, squash, clipped, tanh_error, free[:n], free[n : 2 * n]
-            )
-            gb2 = 0.0
+        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh
+        gb2 = 0.0
+        for t in range(n):
+            gb2 += g[t]
+        grad[c] = gb2
+        for j in range(nh):
+            sj = s[j * n : (j + 1) * n]
+            acc = 0.0
             for t in range(n):
-                gb2 += g[t]
-            grad[c + o] = gb2
-            for j in range(nh):
-                sj = s[j * n : (j + 1) * n]
-                acc = 0.0
-                for t in range(n):
-                    acc += sj[t] * g[t]
-                grad[b + j * no + o] = acc * (2 * gain) - gb2 * gain  # h^T g
+                acc += sj[t] * g[t]
+            grad[b + j] = acc * (2 * gain) - gb2 * gain  # h^T g
         # hidden layer: dL/dz = sum_o g_o (2A W2) * k s (1 - s), clipped s in [0.01, 0.99]
         lo, hi = (1.0 - CLIP) / 2, (1.0 + CLIP) / 2
         for j in range(nh):
@@ -240,12 +245,9 @@ if AVAILABLE:
                 grad[j], grad[nh + j], grad[2 * nh + j], grad[3 * nh + j] = a0, a1, a2, a3
                 grad[a + j] = ab
                 continue
-            if no == 1:
-                w2 = theta[b + j * no] * (2.0 * gain)
-                for t in range(n):
-                    gz[t] = g[t] * w2
-            else:  # pragma: no cover - every network here has one output
-                return np.nan
+            w2 = theta[b + j] * (2.0 * gain)
+            for t in range(n):
+                gz[t] = g[t] * w2
             if clipped:
                 for t in range(n):
                     sc = min(max(sj[t], lo), hi)
@@ -266,7 +268,6 @@ if AVAILABLE:
             for t in range(n):
                 acc += gz[t]
             grad[a + j] = acc
-        return sq / size * mse_scale
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _epoch_lanes(xp, yt, wt, n, size, tp, gp, ni, nh, hp, opts, mse_scale, w, rows, pw):
@@ -497,3 +498,56 @@ if AVAILABLE:
             y = _forward(xt, n, theta[idx[q]], ni, nh, opts, w)[1]
             for t in range(n):
                 out[q, t, 0] = y[t]
+
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    def cacla_steps(
+        idx, s, s2, a, r, discount, absorbing, critic, actor, variance, delta, finite,
+        ni, nc, na, opts_c, opts_a, alpha_c, alpha_a, beta, cacla_var,
+    ):  # fmt: skip
+        """One CACLA decision for agents ``idx`` (rows of ``critic``, ``actor``, ``variance``;
+        their transition in row q of ``s``, ``s2``, ``a``, ``r``, ``discount``, ``absorbing``),
+        as ``nfac.engine.agents.cacla`` states it: delta (into ``delta[q]``) with the critic
+        before its update, one SGD step of the critic, then the actor's steps toward ``a`` (one
+        if delta > 0; CACLA+Var, ``cacla_var``: ceil(delta / sqrt(var))); ``finite[q]``: whether
+        delta and the agent's parameters are all finite after it."""
+        wc, wa = np.zeros((3 * nc + 4) * 2), np.zeros(3 * na + 4)
+        xt, xa = np.zeros((ni, 2)), np.zeros((ni, 1))
+        gc, ga = np.zeros(critic.shape[1]), np.zeros(actor.shape[1])
+        g = np.zeros(2)
+        squash, clipped = opts_a & SQUASH, opts_a & CLIPPED
+        for q in range(idx.shape[0]):
+            p = idx[q]
+            for i in range(ni):
+                xt[i, 0], xt[i, 1], xa[i, 0] = s[q, i], s2[q, i], s[q, i]
+            theta = critic[p]
+            h, v, _, gz = _forward(xt, 2, theta, ni, nc, opts_c, wc)
+            d = r[q] + discount[q] * v[1] * (1 - absorbing[q]) - v[0]
+            delta[q] = d
+            g[0], g[1] = -d, 0.0  # d loss / d V(s), V(s') held fixed
+            _backward(xt, 2, h, g, gz, theta, gc, ni, nc, opts_c)
+            for m in range(theta.shape[0]):
+                theta[m] -= alpha_c * gc[m]
+            if cacla_var:
+                var = (1 - beta) * variance[p] + beta * d * d
+                variance[p] = var
+                ratio = d / math.sqrt(var)  # <= 1 / sqrt(beta), as var >= beta d^2
+                times = int(math.ceil(ratio)) if 0 < ratio < 1e6 else 0
+            else:
+                times = 1 if d > 0 else 0
+            theta = actor[p]
+            for _ in range(times):
+                h, u, _, gz = _forward(xa, 1, theta, ni, na, opts_a, wa)
+                gu = u[0] - a[q]  # d loss / d pi(s), the loss (pi(s) - a)^2 / 2
+                if squash:
+                    uc = min(max(u[0], -CLIP), CLIP) if clipped else u[0]
+                    gu = gu * (1 - uc * uc)
+                g[0] = gu
+                _backward(xa, 1, h, g, gz, theta, ga, ni, na, opts_a)
+                for m in range(theta.shape[0]):
+                    theta[m] -= alpha_a * ga[m]
+            ok = math.isfinite(d)
+            for m in range(critic.shape[1]):
+                ok = ok and math.isfinite(critic[p, m])
+            for m in range(actor.shape[1]):
+                ok = ok and math.isfinite(actor[p, m])
+            finite[q] = ok

@@ -27,6 +27,7 @@ it imports and compiles, else ``torch``. ``nfac.engine.kernel`` says what holds 
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 
 import numpy as np
 import torch
@@ -304,6 +305,19 @@ def resolve_backend(backend: str) -> str:
 
 
 _WARNED: list[bool] = []
+
+
+def compiled_or_torch(backend: str, run: Callable[[], None]) -> bool:
+    """Run ``run`` (a compiled step) if ``backend`` resolves to numba; False where the caller's
+    torch path must run instead (the kernel is missing, not asked for, or fails to compile)."""
+    if resolve_backend(backend) != "numba":
+        return False
+    try:
+        run()
+    except Exception as e:  # a kernel that cannot compile here: the torch path from now on
+        _disable_kernel(e)
+        return False
+    return True
 
 
 def _disable_kernel(error: Exception) -> None:

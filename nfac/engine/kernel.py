@@ -40,6 +40,7 @@ import numpy as np
 from nfac.engine.compiled import AVAILABLE, CLIPPED, FANN_RULE, LECUN, SQUASH, TANH_ERROR
 
 if AVAILABLE:
+    from nfac.engine.compiled import cacla_steps as cacla_steps  # CACLA's compiled decisions
     from nfac.engine.compiled import fit_agents, forward_agents
 
 # datasets shorter than LANES_BELOW fit with the hidden units in the SIMD lanes (``_epoch_lanes``),
@@ -97,3 +98,8 @@ def warm_up() -> None:
     forward_agents(
         np.array([0]), ones.numpy(), np.array([4]), theta.numpy(), np.zeros((1, 4, 1)), 4, 3, 0
     )
+    row, one = np.ones((1, 4)), np.ones(1)
+    cacla_steps(
+        np.array([0]), row, row, one, one, one, one, theta.numpy(), theta.numpy().copy(),
+        np.ones(1), np.empty(1), np.empty(1, dtype=bool), 4, 3, 3, 0, SQUASH, 0.1, 0.1, 0.5, True,
+    )  # fmt: skip

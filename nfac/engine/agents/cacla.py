@@ -9,6 +9,10 @@ At every decision step, with the critic before its update:
 With ``alpha_per_connection`` the rates are the original code's: each divided by the number of
 weights of its network, and the actor's halved again, because FANN halves the error of a tanh
 output (its range is 2) before back-propagating it.
+
+On the numba path (``fit_backend``) a decision's whole update runs compiled, agent by agent
+(``nfac.engine.compiled.cacla_steps``); on the torch path in batched tensor operations. The two
+compute the same steps in another order, so they agree to the last bits only.
 """
 
 from __future__ import annotations
@@ -17,7 +21,9 @@ import numpy as np
 import torch
 
 from nfac.config import CaclaConfig
+from nfac.engine import kernel
 from nfac.engine.agents.common import AgentSpec, Learners, Updates, index_tensor
+from nfac.engine.fit import compiled_or_torch, outputs
 
 
 class CACLA(Learners):
@@ -33,10 +39,13 @@ class CACLA(Learners):
 
     def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = torch.from_numpy(obs)[:, None, :]
-        u = self.actor.output(self.theta_actor[index_tensor(idx)], x)[:, 0, 0].numpy()
+        u = outputs(self.actor, self.theta_actor, idx, x, self._backend)[:, 0, 0].numpy()
         return u, self.explore(u, idx, self.streams)
 
     def observe(self, idx, s, u, a, r, discount, s2, absorbing) -> None:
+        compiled = lambda: self._compiled(idx, s, a, r, discount, s2, absorbing)  # noqa: E731
+        if compiled_or_torch(self._backend, compiled):
+            return
         t = index_tensor(idx)
         x, x2 = torch.from_numpy(s)[:, None, :], torch.from_numpy(s2)[:, None, :]
         col = lambda v: torch.from_numpy(np.asarray(v, dtype=np.float64))[:, None, None]  # noqa: E731
@@ -68,10 +77,29 @@ class CACLA(Learners):
             actor -= self.alpha_actor * step
         self.theta_actor[t] = actor
 
-        self.sq_delta[idx] += delta_np**2
-        self.decisions[idx] += 1
         finite = np.isfinite(delta_np) & torch.isfinite(actor).all(1).numpy()
-        self.diverged[idx] |= ~(finite & torch.isfinite(critic).all(1).numpy())
+        self._account(idx, delta_np, finite & torch.isfinite(critic).all(1).numpy())
+
+    def _compiled(self, idx, s, a, r, discount, s2, absorbing) -> None:
+        """``observe`` on the numba path."""
+        f64 = lambda v: np.ascontiguousarray(v, dtype=np.float64)  # noqa: E731
+        delta, finite = np.empty(len(idx)), np.empty(len(idx), dtype=bool)
+        kernel.cacla_steps(
+            np.asarray(idx, dtype=np.int64), f64(s), f64(s2), f64(a), f64(r), f64(discount),
+            f64(absorbing), self.theta_critic.numpy(), self.theta_actor.numpy(), self.variance,
+            delta, finite, self.critic.inputs, self.critic.hidden, self.actor.hidden,
+            kernel.options(self.critic, "squared", "irprop-"),
+            kernel.options(self.actor, "squared", "irprop-"), self.alpha_critic,
+            self.alpha_actor, self.cfg.beta, self.cfg.variance,
+        )  # fmt: skip
+        self._account(idx, delta, finite)
+
+    def _account(self, idx: np.ndarray, delta: np.ndarray, finite: np.ndarray) -> None:
+        """This decision's delta into the episode's statistics; agents whose numbers are not
+        all ``finite`` any more diverged."""
+        self.sq_delta[idx] += delta**2
+        self.decisions[idx] += 1
+        self.diverged[idx] |= ~finite
 
     def advance_updates(self) -> Updates:
         out = super().advance_updates()

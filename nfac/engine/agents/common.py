@@ -103,3 +103,7 @@ class Learners(Agents):
         self.actor, self.critic = networks(cfg, spec.obs_dim)
         self.theta_actor = stacked_init(self.actor, spec.init_rngs)
         self.theta_critic = stacked_init(self.critic, spec.init_rngs)
+
+    @property
+    def _backend(self) -> str:  # read at each call: a resumed run may switch paths
+        return getattr(self.cfg, "fit_backend", "torch")  # (runs pickled before it existed)

@@ -98,10 +98,6 @@ class NFAC(Learners):
     def _values(self, idx: np.ndarray, s: torch.Tensor) -> torch.Tensor:
         return outputs(self.critic, self.theta_critic, idx, s, self._backend)
 
-    @property
-    def _backend(self) -> str:  # read at each call: a resumed run may switch paths
-        return getattr(self.cfg, "fit_backend", "torch")
-
     def _next_critic_iteration(self, idx: np.ndarray) -> None:
         """Targets from the current critic V_k, then (optionally) a fresh critic to fit V_{k+1}."""
         if len(idx) == 0:
