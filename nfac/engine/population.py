@@ -191,8 +191,10 @@ class PopulationRun:
         """The tidy results so far: one row per (agent, episode), sorted by seed and episode."""
         if not self._rows:
             return pd.DataFrame(columns=COLUMNS)
-        data = {k: np.concatenate([r[k] for r in self._rows]) for k in self._rows[0]}
-        df = pd.DataFrame(data)
+        # one block from now on: a checkpoint (every 50 episodes of a campaign) then saves a few
+        # arrays, not a few per round since the start (saving those made cheap runs 6x slower)
+        self._rows = [{k: np.concatenate([r[k] for r in self._rows]) for k in self._rows[0]}]
+        df = pd.DataFrame(self._rows[0])
         df.insert(0, "env", self.cfg.env.name)
         df.insert(0, "agent", self.cfg.agent.name)
         return df[COLUMNS].sort_values(["seed", "episode"], ignore_index=True)
