@@ -33,6 +33,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 from nfac.campaign import Campaign, define, run_campaign
@@ -127,13 +128,13 @@ def campaign_once(checkout: Path, out: str, seeds: int, episodes: list[int], wor
             f"campaign.episodes.acrobot={episodes[0]}",
             f"campaign.episodes.cartpole={episodes[1]}",
         ]
+    # the command as that checkout's pyproject.toml names it (it moved between revisions)
+    scripts = tomllib.loads((checkout / "pyproject.toml").read_text())["project"]["scripts"]
+    module, function = scripts["nfac-campaign"].split(":")
     code = (
         "import sys, nfac.config, conf; assert nfac.config.__file__.startswith(sys.argv[1]); "
         "assert conf.__file__.startswith(sys.argv[1]); "
-        "sys.argv = ['nfac-campaign'] + sys.argv[2:]; import importlib.util as u; "
-        # REF may predate nfac/cli/campaign.py
-        "m = 'nfac.cli.campaign' if u.find_spec('nfac.cli.campaign') else 'nfac.campaign'; "
-        "__import__(m, fromlist=['main']).main()"
+        f"sys.argv = ['nfac-campaign'] + sys.argv[2:]; import {module} as m; m.{function}()"
     )
     env = dict(os.environ, PYTHONPATH=str(checkout))
     before = resource.getrusage(resource.RUSAGE_CHILDREN)

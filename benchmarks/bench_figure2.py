@@ -5,10 +5,11 @@ Run: python benchmarks/bench_figure2.py [--seeds 25] [--points 0 0.05 0.2] [--wi
 
 For each (agent, world) of ``sweeps/campaign/figure2.yaml`` (composed as ``nfac-campaign``
 composes it: ``preset=original``, per-world and tuned values read now, never hard-coded), a
-population of ``--seeds`` seeds (the campaign's first seeds; by default a chunk's worth) is trained for real up to each point
-(a fraction of the run's episodes, or an episode number when >= 1), and the next ``--window``
-episodes of every agent are timed there in CPU-seconds of this process: so the datasets, fit
-lengths and fitted iterations are those of a learning run at that stage. The cost of a run is
+population of ``--seeds`` seeds (the campaign's first seeds; by default a chunk's worth) is
+trained for real up to each point (a fraction of the run's episodes, or an episode number when
+>= 1), and the next ``--window`` episodes of every agent are timed there in CPU-seconds of this
+process: so the datasets, fit lengths and fitted iterations are those of a learning run at that
+stage. The cost of a run is
 the piecewise-linear interpolation of the measured cost per agent-episode over the points, held
 at the last point's value up to the run's last episode (an assumption: printed, not hidden).
 
