@@ -3,8 +3,8 @@
 # and 500 Cartpole episodes instead of 1000 and 3000. One deviation from the preset, for cost: NFAC's
 # Cartpole fits are capped (the original: 5000 actor and 10000 critic epochs, 31 fitted
 # iterations, which measured over 2 CPU-s per agent-episode here). It shows the early part of
-# the curves; its numbers are not the paper's. Measured (benchmarks/RESULTS.md): 2 min 45 s on
-# this 2-core machine, 314 CPU-s, with the compiled fit kernel.
+# the curves; its numbers are not the paper's. Measured (benchmarks/RESULTS.md): 1 min 39 s on
+# this 2-core machine, 189 CPU-s, with the compiled kernels.
 name: quick
 preset: original
 seed: 0
