@@ -23,7 +23,7 @@ import torch
 from nfac.config import CaclaConfig
 from nfac.engine import kernel
 from nfac.engine.agents.common import AgentSpec, Learners, Updates, index_tensor
-from nfac.engine.fit import compiled_or_torch, outputs
+from nfac.engine.fit import compiled_or_torch
 
 
 class CACLA(Learners):
@@ -36,11 +36,6 @@ class CACLA(Learners):
         self.variance = np.ones(n)
         self.sq_delta = np.zeros(n)  # this episode's sum of delta^2: reported as critic error
         self.decisions = np.zeros(n, dtype=np.int64)
-
-    def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        x = torch.from_numpy(obs)[:, None, :]
-        u = outputs(self.actor, self.theta_actor, idx, x, self._backend)[:, 0, 0].numpy()
-        return u, self.explore(u, idx, self.streams)
 
     def observe(self, idx, s, u, a, r, discount, s2, absorbing) -> None:
         compiled = lambda: self._compiled(idx, s, a, r, discount, s2, absorbing)  # noqa: E731

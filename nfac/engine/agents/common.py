@@ -10,6 +10,7 @@ import numpy as np
 import torch
 
 from nfac.engine.explore import Streams
+from nfac.engine.fit import outputs
 from nfac.engine.nets import MLP
 
 INIT_SCALE = 0.1  # weights uniform in [-0.1, 0.1] (the original code)
@@ -107,3 +108,9 @@ class Learners(Agents):
     @property
     def _backend(self) -> str:  # read at each call: a resumed run may switch paths
         return getattr(self.cfg, "fit_backend", "torch")  # (runs pickled before it existed)
+
+    def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Greedy actions u and executed (exploratory) actions a for agents ``idx``."""
+        x = torch.from_numpy(obs)[:, None, :]
+        u = outputs(self.actor, self.theta_actor, idx, x, self._backend)[:, 0, 0].numpy()
+        return u, self.explore(u, idx, self.streams)

@@ -57,13 +57,7 @@ class NFAC(Learners):
         self.iteration_calm = np.zeros(n, dtype=np.int64)
         self.epochs = np.zeros(n, dtype=np.int64)
 
-    # -- acting ------------------------------------------------------------------------------
-    def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Greedy actions u and executed (exploratory) actions a for agents ``idx``."""
-        x = torch.from_numpy(obs)[:, None, :]
-        u = outputs(self.actor, self.theta_actor, idx, x, self._backend)[:, 0, 0].numpy()
-        return u, self.explore(u, idx, self.streams)
-
+    # -- acting (Learners.act), and the episode's transitions into the buffer ----------------
     def observe(self, idx, s, u, a, r, discount, s2, absorbing) -> None:
         self.buffer.add(idx, s, u, a, r, discount, s2, absorbing)
 
