@@ -513,7 +513,7 @@ if AVAILABLE:
         wc, wa = np.zeros((3 * nc + 4) * 2), np.zeros(3 * na + 4)
         xt, xa = np.zeros((ni, 2)), np.zeros((ni, 1))
         gc, ga = np.zeros(critic.shape[1]), np.zeros(actor.shape[1])
-        g = np.zeros(2)
+        g, target, one = np.zeros(2), np.zeros(1), np.ones(1)
         squash, clipped = opts_a & SQUASH, opts_a & CLIPPED
         for q in range(idx.shape[0]):
             p = idx[q]
@@ -537,11 +537,8 @@ if AVAILABLE:
             theta = actor[p]
             for _ in range(times):
                 h, u, _, gz = _forward(xa, 1, theta, ni, na, opts_a, wa)
-                gu = u[0] - a[q]  # d loss / d pi(s), the loss (pi(s) - a)^2 / 2
-                if squash:
-                    uc = min(max(u[0], -CLIP), CLIP) if clipped else u[0]
-                    gu = gu * (1 - uc * uc)
-                g[0] = gu
+                target[0] = a[q]  # the loss (pi(s) - a)^2 / 2, as a fit's squared error
+                _output_gradient(target, u, one, g, 1, squash, clipped, False, g, g)
                 _backward(xa, 1, h, g, gz, theta, ga, ni, na, opts_a)
                 for m in range(theta.shape[0]):
                     theta[m] -= alpha_a * ga[m]
