@@ -34,6 +34,28 @@ bench: $(STAMP)  ## the benchmarks (print ratios; not timed tests)
 	$(BIN)/python benchmarks/bench_train.py
 	$(BIN)/python benchmarks/bench_campaign.py
 
+# The Figure 2 recreation's four studies (issue: Figure 2 at the paper's scale; docs/tuning.md).
+# Each study's journal is committed under studies/, so a rerun on any fresh clone resumes it;
+# the winner, re-evaluated on 16 fresh seeds, goes to sweeps/tuned/<agent>-<world>.yaml.
+# Tuning seeds 10000-10007 and fresh seeds 20000-20015 are disjoint from the campaigns' (0-149).
+STUDY   := $(BIN)/nfac-tune preset=original seed=10000 population=8 reevaluate.seed=20000 \
+           reevaluate.population=16 reevaluate.top=3 sampler.seed=0 sampler.startup_trials=10 \
+           pruner.startup_trials=5 progress=false
+STUDY_TIMEOUT ?= null
+study = $(STUDY) agent=$(1) env=$(2) storage=studies/$(1)-$(2).log out=runs/tune/$(1)-$(2) \
+        export=sweeps/tuned/$(1)-$(2).yaml timeout=$(STUDY_TIMEOUT)
+
+study-nfac-cartpole: $(STAMP)  ## the NFAC Cartpole study (100 trials x 8 seeds x 1000 episodes)
+	$(call study,nfac,cartpole) trials=100 episodes=1000 report_every=100 pruner.warmup_episodes=400
+study-cacla-cartpole: $(STAMP)  ## the CACLA Cartpole study (80 trials x 8 seeds x 2000 episodes)
+	$(call study,cacla,cartpole) trials=80 episodes=2000 report_every=200 pruner.warmup_episodes=800
+study-cacla-acrobot: $(STAMP)  ## the CACLA Acrobot study (80 trials x 8 seeds x 1000 episodes)
+	$(call study,cacla,acrobot) trials=80 episodes=1000 report_every=100 pruner.warmup_episodes=400
+study-nfac-acrobot: $(STAMP)  ## the NFAC Acrobot study (60 trials x 8 seeds x 500 episodes)
+	$(call study,nfac,acrobot) trials=60 episodes=500 report_every=50 pruner.warmup_episodes=200
+
+studies: study-cacla-cartpole study-cacla-acrobot study-nfac-acrobot study-nfac-cartpole  ## all four (resumes)
+
 SAMPLE ?= 24
 SEED   ?= 0
 TESTS  ?= HEAD
@@ -51,4 +73,5 @@ format: $(STAMP)  ## format and autofix with ruff
 lock:  ## regenerate constraints.txt from the current .venv
 	$(BIN)/pip freeze --exclude-editable | grep -v '^-e' > constraints.txt
 
-.PHONY: help setup run test test-slow bench mutation format lock
+.PHONY: help setup run test test-slow bench mutation format lock studies study-nfac-cartpole \
+	study-cacla-cartpole study-cacla-acrobot study-nfac-acrobot

@@ -20,6 +20,7 @@ storage: sqlite  # sqlite: <out>/study.db, one process | journal: <out>/journal.
                  # | a journal file path ending in .log | an RDB URL (postgresql://..., several machines)
 trials: 12  # the study's budget: all its trials, earlier sessions and other workers included
 workers: 1  # local worker processes (needs storage=journal or an RDB URL)
+timeout: null  # seconds: this session's workers start no trial after them (then rerun to resume)
 
 # The objective: every trial trains the same tuning seeds (common random numbers).
 seed: 0
@@ -56,7 +57,8 @@ hydra:
         nfac-tune env=cartpole agent=cacla workers=2 storage=journal    local workers share a study
         nfac-tune ... storage=postgresql://user:pw@host/db               several machines share it
         nfac-tune ... agent.actor_epochs=300                  held fixed: not tuned in this study
-        nfac-tune ... export=null                             keep the defaults as they are
+        nfac-tune ... preset=original                         the baseline is the original code
+        nfac-tune ... export=null                             write no tuned file
 
       Rerun the same command to resume: the study name and storage identify it.
       Settings (KEY=VALUE):
@@ -68,6 +70,8 @@ hydra:
                                    (local workers) | a path ending in .log | an RDB URL
         trials=12                  the study's budget, earlier sessions and other workers included
         workers=1                  local worker processes (needs storage=journal or an RDB URL)
+        timeout=null               seconds after which this session starts no new trial
+        preset=default|original    the agent's defaults: this platform's, or the original code's
         seed=0, population=4       every trial trains seeds seed .. seed + population - 1
         episodes=40                learning episodes per trial
         report_every=10            the pruner sees the score every so many episodes

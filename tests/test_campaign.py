@@ -191,7 +191,9 @@ def test_tiny_campaign_end_to_end_with_two_workers(tmp_path):
 
 
 def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
-    episodes = 16
+    # long enough that a chunk cannot end between its first checkpoint and the kill, however
+    # busy the machine: an orphaned worker stops at its next checkpoint, leaving it to resume
+    episodes = 200
     args = [
         "campaign.agents=[nfac]",
         "campaign.worlds=[cartpole]",
@@ -202,9 +204,6 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
         "workers=2",
         "progress=false",
         *NFAC_CAPS,
-        # the torch path's per-epoch fits: the compiled kernel ends a chunk this small before
-        # its orphaned workers notice the kill, leaving no checkpoint to resume from
-        "+campaign.overrides.nfac.agent.fit_backend=torch",
         f"out={tmp_path / 'c'}",
     ]
     out = tmp_path / "c"

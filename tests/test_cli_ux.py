@@ -110,8 +110,10 @@ def test_a_polled_bar_starts_at_what_was_done_and_polls_nothing_when_off():
 
     with PolledBar(100, "campaign", poll, enabled=True, every=0.01) as bar:
         assert bar.bar.initial == 10  # done before this session: the start, not this rate
-        time.sleep(0.1)
-    assert len(polls) > 2 and bar.bar.n == 10 * len(polls)
+        deadline = time.monotonic() + 60  # a busy machine may run the poller late, not never
+        while len(polls) < 3 and time.monotonic() < deadline:
+            time.sleep(0.01)
+    assert len(polls) >= 3 and bar.bar.n == 10 * len(polls)
     assert bar.bar.text == f"runs {len(polls)}/8"
     polls.clear()
     with PolledBar(100, "campaign", poll, enabled=False, every=0.01) as off:

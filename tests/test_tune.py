@@ -91,8 +91,11 @@ def config(tmp_path: Path, *overrides: str, space: dict | None = SPACE, name: st
 @pytest.mark.parametrize("world", ["acrobot", "cartpole"])
 def test_shipped_spaces_cover_the_papers_meta_parameters(agent, world):
     names = {p.name for p in load_space(f"{agent}-{world}").params}
-    assert {"gamma", "decision_each", "critic_hidden"} <= names
-    assert ("sigma" in names) == (world == "cartpole")
+    assert {"gamma", "decision_each", "discount", "critic_hidden"} <= names
+    assert ("sigma" in names) == (world == "cartpole")  # the world's exploration, its noise
+    assert ("epsilon" in names) == (world == "acrobot")
+    # the switches the ablation found within noise are held at the preset, not tuned
+    assert not {"rprop", "fann_convergence", "persist_actor_rprop", "clip_derivative"} & names
     if agent == "nfac":
         assert {
             "actor_on_nonpositive",
@@ -103,6 +106,20 @@ def test_shipped_spaces_cover_the_papers_meta_parameters(agent, world):
         assert {"actor_tolerance", "critic_tolerance"} <= names
     else:
         assert {"alpha_actor", "alpha_critic", "variance"} <= names
+
+
+@pytest.mark.parametrize("preset", ["default", "original"])
+@pytest.mark.parametrize("agent", ["nfac", "cacla"])
+@pytest.mark.parametrize("world", ["acrobot", "cartpole"])
+def test_each_presets_defaults_lie_inside_the_shipped_space(agent, world, preset):
+    """The baseline trial runs the preset's values: each must be one the space can sample."""
+    train, _ = compose_train([f"agent={agent}", f"env={world}", f"preset={preset}"])
+    for p in load_space(f"{agent}-{world}").params:
+        value = getattr(train.agent, p.name)
+        if p.kind == "categorical":
+            assert value in p.choices, (p.name, value)
+        else:
+            assert p.low <= value <= p.high, (p.name, value, p.low, p.high)
 
 
 @pytest.mark.parametrize(
@@ -162,7 +179,7 @@ def test_nfac_tune_exits_1_when_a_worker_process_died(tmp_path):
     fake = (  # the study ran, but worker 1 died: the summary says so, the exit code too
         "import nfac.cli.tune as command; command.tune = lambda cfg: {'study': 's', "
         "'trials': {'complete': 0, 'pruned': 0, 'failed': 0, 'budget': 1}, 'best_trial': None, "
-        "'failed_workers': ['worker 1 exit code -9']}; command.main()"
+        "'failed_workers': ['worker 1 exit code -9'], 'finished': True}; command.main()"
     )
     proc = subprocess.run(
         [sys.executable, "-c", fake, f"out={tmp_path / 'out'}", "progress=false"],
@@ -331,6 +348,49 @@ def test_interrupted_trials_are_void_and_retried_first(tmp_path):
     assert cfg.space.suggest(retry) == frozen[0].params and retry.number == 1
 
 
+def _running(study, cfg, **tags):
+    trial = study.ask()
+    cfg.space.suggest(trial)
+    for key, value in tags.items():
+        trial.set_user_attr(key, value)
+    return trial.number
+
+
+def test_a_journal_brought_from_another_machine_gives_back_its_running_trials(tmp_path):
+    """A journal committed mid-study and resumed on a fresh clone: the other machine's running
+    trials will never finish there, so they are void and retried; on a server shared by several
+    machines (here SQLite standing in for one) they are left alone."""
+    here = os.uname().nodename
+    boot = Path("/proc/sys/kernel/random/boot_id").read_text().strip()
+    for storage, journal in (("journal", True), ("sqlite", False)):
+        (tmp_path / storage).mkdir()
+        cfg = config(tmp_path / storage, f"storage={storage}")
+        study = open_study(cfg)
+        alive = _running(study, cfg, host=here, boot=boot, pid=os.getpid())
+        old_boot = _running(study, cfg, host=here, boot="an-earlier-boot", pid=os.getpid())
+        elsewhere = _running(study, cfg, host="another-machine", boot="b", pid=os.getpid())
+        voided = {old_boot, elsewhere} if journal else {old_boot}
+        assert fail_interrupted(study, journal=journal) == len(voided)
+        states = {t.number: t.state for t in study.trials}
+        assert {n for n in (alive, old_boot, elsewhere) if states[n] == TrialState.FAIL} == voided
+        assert states[alive] == TrialState.RUNNING
+        reasons = {t.user_attrs.get(VOID) for t in study.trials if t.number in voided}
+        assert "interrupted: worker pid" in " ".join(reasons)
+        assert sum(t.state == TrialState.WAITING for t in study.trials) == len(voided)  # retried
+
+
+def test_timeout_ends_the_session_early_and_exports_nothing_until_the_budget_is_used(tmp_path):
+    cfg = config(tmp_path, "trials=50", "timeout=0.001")
+    summary = tune(cfg)
+    assert summary["finished"] is False and summary["exported"] == {}
+    assert summary["trials"]["complete"] + summary["trials"]["pruned"] < 50
+    assert not Path(cfg.export).exists()
+    done = len(counted(open_study(cfg)))
+    summary = tune(config(tmp_path, f"trials={done + 1}"))  # the rerun resumes to the budget
+    assert summary["finished"] is True and Path(cfg.export).is_file()
+    assert len(counted(open_study(cfg))) == done + 1
+
+
 def test_a_worker_never_exceeds_the_budget(tmp_path):
     cfg = config(tmp_path, "trials=2")
     study = open_study(cfg)
@@ -342,6 +402,11 @@ def test_a_worker_never_exceeds_the_budget(tmp_path):
 
 
 def _two_workers(tmp_path, storage: str, name: str = "t"):
+    """Two worker processes share one study. What the budget promises, however the two are
+    scheduled: exactly ``trials`` trials count, each ran once in a worker process and finished,
+    and a trial a worker asked for after the last slot was taken (a race the loser can lose at
+    any trial) is void, failed and never run. Which worker ran which trial is the scheduler's
+    business, not the promise: one worker may take them all while the other is starting."""
     cfg = config(
         tmp_path,
         "workers=2",
@@ -353,10 +418,18 @@ def _two_workers(tmp_path, storage: str, name: str = "t"):
     )
     summary = tune(cfg)
     study = optuna.load_study(study_name=name, storage=_storage(cfg))
-    assert len(study.trials) == 4 and summary["trials"]["budget"] == 4
-    assert all(t.state in (TrialState.COMPLETE, TrialState.PRUNED) for t in study.trials)
-    assert {t.user_attrs["worker"] for t in study.trials} == {0, 1}  # both took part
-    assert len({t.user_attrs["pid"] for t in study.trials}) == 2
+    assert summary["trials"]["budget"] == 4 and summary["failed_workers"] == []
+    kept = counted(study)
+    assert [t.number for t in kept] == sorted(t.number for t in kept) and len(kept) == 4
+    assert all(t.state in (TrialState.COMPLETE, TrialState.PRUNED) for t in kept)
+    assert all(t.user_attrs["worker"] in (0, 1) for t in kept)
+    assert all(t.user_attrs["pid"] != os.getpid() for t in kept)  # ran in spawned workers
+    numbers = {t.number for t in kept}
+    for t in study.trials:  # anything else lost the race for a slot: void, and never trained
+        if t.number not in numbers:
+            assert t.state == TrialState.FAIL and "over the budget" in t.user_attrs[VOID]
+            assert "reached_goal" not in t.user_attrs
+    assert not study.get_trials(states=(TrialState.WAITING, TrialState.RUNNING))
     return study
 
 

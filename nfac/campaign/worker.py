@@ -116,6 +116,8 @@ def run_chunk(
             run.run(progress, until=(low // checkpoint_every + 1) * checkpoint_every)
             if not run.finished:
                 atomic_write(files.checkpoint, lambda tmp: checkpoint.save(run, tmp))
+                if _orphaned(parent):  # the campaign was killed: a rerun resumes from here
+                    os._exit(1)
         df = run.frame()
         write_chunk(df, files.results, chunk)
         files.checkpoint.unlink(missing_ok=True)
@@ -128,7 +130,7 @@ def run_chunk(
         result.details = traceback.format_exc()
     result.seconds = time.perf_counter() - started
     result.cpu_seconds = time.process_time() - cpu
-    if parent is not None and os.getppid() != parent:
+    if _orphaned(parent):
         # the campaign was killed while this chunk ran (fast chunks can end before a progress
         # note sees it): nobody will read the result, and an idle orphan would linger; the
         # chunk's Parquet (if it got that far) lets a rerun skip it
@@ -202,6 +204,11 @@ def chunk_problem(path: Path, chunk: Chunk) -> str | None:
     return None
 
 
+def _orphaned(parent: int | None) -> bool:
+    """Whether this worker process outlived the campaign that started it (``parent``)."""
+    return parent is not None and os.getppid() != parent
+
+
 class _Progress:
     """Notes the chunk's agent-episodes in a small file now and then, for the parent's bar
     (works with any backend whose workers share the campaign directory)."""
@@ -213,7 +220,7 @@ class _Progress:
     def __call__(self, finished: int, at_goal: int) -> None:
         self.done += finished
         if time.monotonic() - self.last >= PROGRESS_EVERY:
-            if self.parent is not None and os.getppid() != self.parent:
+            if _orphaned(self.parent):
                 # the campaign was killed: loky would let this orphan train on for hours; a
                 # rerun resumes from the last checkpoint
                 os._exit(1)

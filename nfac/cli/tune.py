@@ -47,6 +47,11 @@ def _closing_line(summary: dict[str, Any]) -> str:
         f"{summary['study']}: {t['complete']} complete, {t['pruned']} pruned, {t['failed']} failed "
         f"of {t['budget']} trials"
     )
+    if not summary["finished"]:
+        best_text = (
+            f"; best tuning score {best['score']:.4g} (trial {best['number']})" if best else ""
+        )
+        return f"{head}{best_text}; timeout= ended this session first, nothing exported; {KEPT}"
     if not best:
         return f"{head}; no trial completed"
     exported, base = summary["exported"], summary["baseline"]

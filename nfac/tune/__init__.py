@@ -45,7 +45,7 @@ def tune(cfg: TuneConfig) -> dict[str, Any]:
     cfg.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     study = open_study(cfg)
-    fail_interrupted(study)
+    fail_interrupted(study, journal=storage_url(cfg.storage, cfg.out).startswith("journal:"))
     with watch(cfg):
         failed = run_workers(cfg)
     return finish(cfg, open_study(cfg), time.perf_counter() - started, failed)

@@ -56,6 +56,7 @@ class TuneConfig:
     storage: str = "sqlite"
     trials: int = 12
     workers: int = 1
+    timeout: float | None = None  # seconds: this session's workers start no trial after them
     report_every: int = 10
     fixed: dict[str, Any] = field(default_factory=dict)  # agent settings held fixed (exported)
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
@@ -73,6 +74,8 @@ class TuneConfig:
             value = getattr(self, name)
             require(value >= 1, name, value, "an integer >= 1", TuneError)
         require(self.report_every >= 0, "report_every", self.report_every, ">= 0", TuneError)
+        if self.timeout is not None:
+            require(self.timeout > 0, "timeout", self.timeout, "> 0 seconds, or null", TuneError)
         for name, value in (
             ("sampler.startup_trials", self.sampler.startup_trials),
             ("pruner.startup_trials", self.pruner.startup_trials),

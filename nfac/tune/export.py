@@ -34,8 +34,9 @@ def finish(
 ) -> dict[str, Any]:
     """Re-evaluate, export, plot and summarise; returns the summary. ``failed_workers``: this
     session's worker processes that died (``worker 1 exit code 1``), recorded in the summary."""
-    results = reevaluate(cfg, study)
-    chosen = _choose(cfg, study, results)
+    unfinished = len(counted(study)) < cfg.trials  # timeout= ended the session early
+    results = [] if unfinished else reevaluate(cfg, study)
+    chosen = None if unfinished else _choose(cfg, study, results)
     exported: dict[str, Any] = {}
     if chosen is not None:
         trial, fresh = chosen
@@ -52,6 +53,7 @@ def finish(
     plots = save_plots(study, cfg.out / "plots")
     summary = _summary(cfg, study, results, exported, plots, seconds)
     summary["failed_workers"] = list(failed_workers or [])
+    summary["finished"] = not unfinished  # else no re-evaluation and no export: rerun to resume
     write_json(summary, cfg.out / "tuning_summary.json")
     return summary
 

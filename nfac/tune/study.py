@@ -108,16 +108,40 @@ def void(study: optuna.Study, trial: optuna.Trial, reason: str, retry: bool) -> 
         study.enqueue_trial(trial.params, user_attrs={"retry_of": trial.number})
 
 
-def fail_interrupted(study: optuna.Study) -> int:
-    """Void the running trials whose worker on this host is gone (killed, machine restarted);
-    their parameters are tried again first. Returns how many."""
-    host, n = socket.gethostname(), 0
+def machine() -> dict[str, str]:
+    """Who runs a trial, beside its pid: the host and its boot (a restarted or another machine
+    reuses pids and, in containers, host names)."""
+    try:
+        boot = Path("/proc/sys/kernel/random/boot_id").read_text().strip()
+    except OSError:  # not Linux: the host name alone
+        boot = ""
+    return {"host": socket.gethostname(), "boot": boot}
+
+
+def fail_interrupted(study: optuna.Study, journal: bool = False) -> int:
+    """Void the running trials whose worker is gone; their parameters are tried again first.
+    Returns how many.
+
+    Gone: a worker of this machine's current boot whose pid is not alive, or of an earlier boot
+    of it; and, in a ``journal`` file, a worker of any other machine. A journal file serves the
+    workers of one machine (several machines share an RDB server): one that holds another
+    machine's running trials is a copy brought here (a study committed with the repository and
+    resumed on a fresh clone), and nobody will finish them."""
+    here, n = machine(), 0
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        pid = t.user_attrs.get("pid")
-        if t.user_attrs.get("host") == host and pid is not None and not _alive(pid):
-            trial = optuna.trial.Trial(study, t._trial_id)
-            void(study, trial, f"interrupted: worker pid {pid} is gone", retry=True)
-            n += 1
+        attrs, pid = t.user_attrs, t.user_attrs.get("pid")
+        same_host = attrs.get("host") == here["host"]
+        same_boot = same_host and attrs.get("boot", here["boot"]) == here["boot"]
+        if pid is None:
+            continue
+        if same_boot and _alive(pid):
+            continue
+        if not same_host and not journal:
+            continue  # another machine's worker on a shared server: it may be running
+        why = "gone" if same_boot else "of an earlier boot" if same_host else "on another machine"
+        trial = optuna.trial.Trial(study, t._trial_id)
+        void(study, trial, f"interrupted: worker pid {pid} {why}", retry=True)
+        n += 1
     return n
 
 

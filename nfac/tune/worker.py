@@ -7,7 +7,6 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
-import socket
 import sys
 import time
 import traceback
@@ -20,7 +19,7 @@ from nfac.engine.threads import limit_threads
 from nfac.progress import PolledBar
 from nfac.tune.config import TuneConfig
 from nfac.tune.objective import evaluate, outcome, with_agent
-from nfac.tune.study import FINISHED, counted, open_storage, open_study, void
+from nfac.tune.study import FINISHED, counted, machine, open_storage, open_study, void
 
 log = logging.getLogger("nfac.tune")
 
@@ -40,17 +39,18 @@ def objective(cfg: TuneConfig, trial: optuna.Trial) -> float:
     return evaluate(train, cfg.seeds, cfg.milestones, report)[0]
 
 
-def run_worker(cfg: TuneConfig, worker: int = 0) -> int:
-    """Ask, evaluate and tell trials until the study's budget is used; returns how many ran."""
+def run_worker(cfg: TuneConfig, worker: int = 0, deadline: float | None = None) -> int:
+    """Ask, evaluate and tell trials until the study's budget is used, or (``deadline``, a
+    ``time.time()``) until the session's time is up; returns how many ran."""
     study = open_study(cfg, worker)
     ran = 0
-    while len(counted(study)) < cfg.trials:
+    while len(counted(study)) < cfg.trials and (deadline is None or time.time() < deadline):
         trial = study.ask()
         ahead = sum(1 for t in counted(study) if t.number < trial.number)
         if ahead >= cfg.trials:  # another worker took the last slot between check and ask
             void(study, trial, "over the budget: another worker took the last slot", retry=False)
             break
-        tags = {"worker": worker, "host": socket.gethostname(), "pid": os.getpid()}
+        tags = {"worker": worker, **machine(), "pid": os.getpid()}
         for key, value in tags.items():  # who runs it: a dead worker's trial can be recovered
             trial.set_user_attr(key, value)
         started = time.perf_counter()
@@ -73,12 +73,12 @@ def run_worker(cfg: TuneConfig, worker: int = 0) -> int:
     return ran
 
 
-def _worker_process(cfg: TuneConfig, worker: int) -> None:
+def _worker_process(cfg: TuneConfig, worker: int, deadline: float | None) -> None:
     """A spawned worker: one thread (workers share the cores), one-line errors."""
     limit_threads()
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     try:
-        run_worker(cfg, worker)
+        run_worker(cfg, worker, deadline)
     except KeyboardInterrupt:
         sys.exit(130)
     except Exception as e:
@@ -89,11 +89,14 @@ def _worker_process(cfg: TuneConfig, worker: int) -> None:
 def run_workers(cfg: TuneConfig) -> list[str]:
     """Run the study's trials: in this process, or in ``cfg.workers`` spawned processes.
     Returns the workers that failed (``worker 1 exit code 1``); each said why on stderr."""
+    deadline = None if cfg.timeout is None else time.time() + cfg.timeout
     if cfg.workers == 1:
-        run_worker(cfg, 0)
+        run_worker(cfg, 0, deadline)
         return []
     ctx = multiprocessing.get_context("spawn")  # no forked torch/MuJoCo state
-    procs = [ctx.Process(target=_worker_process, args=(cfg, i)) for i in range(cfg.workers)]
+    procs = [
+        ctx.Process(target=_worker_process, args=(cfg, i, deadline)) for i in range(cfg.workers)
+    ]
     for p in procs:
         p.start()
     try:

@@ -1,24 +1,20 @@
-# NFAC on Cartpole: the meta-parameters the paper tuned but did not publish,
-# and the original code's switches (docs/fidelity.md).
-# Exploration is Gaussian; its sigma is tuned. Types: float | int | categorical;
-# ranges take low, high, and optionally log: true or step.
+# NFAC on Cartpole: the meta-parameters the paper tuned but did not publish (docs/tuning.md).
+# Held at the preset (not here): the fidelity switches the ablation found within noise or only
+# harmful when flipped (benchmarks/RESULTS.md, "Ablation"); the actor keeps 5 hidden units.
+# Every range holds preset=original's value, so its baseline trial lies inside the space.
+# Types: float | int | categorical; ranges take low, high, and optionally log: true or step.
 gamma: {type: float, low: 0.8, high: 0.999}  # per step or per decision: see discount
 decision_each: {type: int, low: 1, high: 40, log: true}  # control period (physics steps)
 discount: {type: categorical, choices: [per_step, per_decision]}  # what gamma is per
 critic_hidden: {type: int, low: 5, high: 50, step: 5}
-actor_on_nonpositive: {type: categorical, choices: [true, false]}  # eq. 5's second term
-critic_from_scratch: {type: categorical, choices: [true, false]}
-fitted_iterations: {type: int, low: 3, high: 30}
+sigma: {type: float, low: 0.05, high: 1.0, log: true}  # Gaussian exploration, truncated to [-1, 1]
+# the fits' budgets: caps are meta-parameters like any other (31 is the original's)
+fitted_iterations: {type: int, low: 3, high: 40}
 actor_epochs: {type: int, low: 100, high: 5000, log: true}
 critic_epochs: {type: int, low: 100, high: 10000, log: true}
 actor_tolerance: {type: float, low: 1.0e-8, high: 1.0e-4, log: true}
 critic_tolerance: {type: float, low: 1.0e-8, high: 1.0e-4, log: true}
-iteration_tolerance: {type: float, low: 1.0e-6, high: 1.0e-3, log: true}  # fitted V stops
-error_function: {type: categorical, choices: [squared, tanh]}
-sigma: {type: float, low: 0.05, high: 1.0, log: true}  # Gaussian exploration, truncated to [-1, 1]
-rprop: {type: categorical, choices: [irprop-, fann]}
-fann_convergence: {type: categorical, choices: [false, true]}
-persist_actor_rprop: {type: categorical, choices: [false, true]}
-critic_selection: {type: categorical, choices: [last, best]}
-clip_derivative: {type: categorical, choices: [false, true]}
+# the switches that changed results in the ablation
+actor_on_nonpositive: {type: categorical, choices: [true, false]}  # eq. 5's second term
+critic_from_scratch: {type: categorical, choices: [true, false]}
 lecun: {type: categorical, choices: [false, true]}
