@@ -80,3 +80,29 @@ def test_irprop_minus_equals_torch_rprop_with_fann_constants():
         ref.grad = net.gradient(ref.detach(), x, lambda y: y - target)
         opt.step()
     torch.testing.assert_close(ours, ref.detach(), rtol=0, atol=1e-12)
+
+
+def test_rprop_constants_are_the_same_in_the_compiled_module():
+    """numba's cache sees only nfac/engine/compiled.py, so its copies of the Rprop constants
+    cannot import them: they are pinned equal here."""
+    from nfac.engine import compiled, rprop
+
+    names = ["ETA_PLUS", "ETA_MINUS", "STEP_MAX", "STEP_MIN", "FANN_STEP_FLOOR"]
+    names += ["FANN_WEIGHT_LIMIT", "FANN_ETA_PLUS"]
+    assert {n: getattr(compiled, n) for n in names} == {n: getattr(rprop, n) for n in names}
+
+
+def test_fanns_rprop_uses_fanns_float_constants():
+    """FANN 2.2.0 stores rprop_increase_factor and rprop_delta_zero as C floats (1.2f, 0.1f)."""
+    from nfac.engine.rprop import FANN_ETA_PLUS, STEP_INITS, fann_irprop_minus
+
+    assert FANN_ETA_PLUS == float(np.float32(1.2)) != 1.2
+    assert STEP_INITS == {"irprop-": 0.1, "fann": float(np.float32(0.1))}
+    theta, state = (
+        torch.zeros(1, 2, dtype=torch.float64),
+        RpropState.fresh(1, 2, STEP_INITS["fann"]),
+    )
+    for _ in range(2):  # the same sign twice: the step grows by 1.2f each time
+        fann_irprop_minus(theta, torch.tensor([[1.0, -1.0]], dtype=torch.float64), state)
+    step = float(np.float32(0.1)) * FANN_ETA_PLUS * FANN_ETA_PLUS
+    assert state.step[0].tolist() == [step, step]

@@ -23,6 +23,7 @@ except ImportError:  # pragma: no cover - exercised only without numba
 
 ETA_PLUS, ETA_MINUS, STEP_MAX, STEP_MIN = 1.2, 0.5, 50.0, 0.0
 FANN_STEP_FLOOR, FANN_WEIGHT_LIMIT = 1e-4, 1500.0
+FANN_ETA_PLUS = 1.2000000476837158  # FANN's float 1.2f (nfac.engine.rprop; a test pins them)
 CLIP, SATURATION = 0.98, 17.0
 LOG2E, C1, C2 = 1.4426950408889634, 6.93145751953125e-1, 1.42860682030941723212e-6
 P0, P1, P2 = 1.26177193074810590878e-4, 3.02994407707441961300e-2, 9.99999999999999999910e-1
@@ -374,7 +375,7 @@ if AVAILABLE:
                 gm = grad[m]
                 changed = gm * prev[m] < 0
                 st = max(step[m], FANN_STEP_FLOOR)
-                st = max(st * ETA_MINUS, STEP_MIN) if changed else min(st * ETA_PLUS, STEP_MAX)
+                st = max(st * ETA_MINUS, STEP_MIN) if changed else min(st * FANN_ETA_PLUS, STEP_MAX)
                 gm = 0.0 if changed else gm
                 step[m] = st
                 w = theta[m] - st if gm > 0 else theta[m] + st

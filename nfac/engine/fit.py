@@ -34,7 +34,7 @@ import torch
 
 from nfac.engine import kernel
 from nfac.engine.nets import MLP
-from nfac.engine.rprop import RULES, RpropState
+from nfac.engine.rprop import RULES, STEP_INITS, RpropState
 
 SATURATION = 17.0  # FANN's value for the tanh error of a saturated difference
 NO_AGENTS = np.zeros(0, dtype=np.int64)
@@ -116,7 +116,8 @@ class Fitting:
         self.first = np.zeros(n, dtype=bool)  # no epoch yet on the torch path
         self.size = np.zeros(n, dtype=np.int64)  # samples that count (mask 1)
         self.length = np.zeros(n, dtype=np.int64)  # dataset length (the mask may zero some)
-        self.rprop = RpropState.fresh(n, net.size)
+        self.step_init = STEP_INITS[rprop]
+        self.rprop = RpropState.fresh(n, net.size, self.step_init)
         self.active = np.zeros(n, dtype=bool)
         self.epochs = np.zeros(n, dtype=np.int64)
         self.mse = np.full(n, np.nan)
@@ -166,7 +167,7 @@ class Fitting:
         self.length[idx] = lengths
         self.size[idx] = mask.sum(dim=(1, 2)).to(torch.int64).numpy()
         if not keep_rprop:
-            fresh = RpropState.fresh(len(idx), self.net.size)
+            fresh = RpropState.fresh(len(idx), self.net.size, self.step_init)
             self.rprop.step[t], self.rprop.prev_grad[t] = fresh.step, fresh.prev_grad
         self.epochs[idx], self.calm[idx], self.mse[idx] = 0, 0, np.nan
         self.active[idx] = self.size[idx] > 0

@@ -21,6 +21,11 @@ import torch
 ETA_PLUS, ETA_MINUS = 1.2, 0.5
 STEP_INIT, STEP_MAX, STEP_MIN = 0.1, 50.0, 0.0
 FANN_STEP_FLOOR, FANN_WEIGHT_LIMIT = 1e-4, 1500.0
+# FANN 2.2.0 keeps its increase factor and initial step in float fields (1.2f, 0.1f): as doubles
+# they differ from 1.2 and 0.1 by about 5e-8, which flips a step decision within 60-100 epochs
+# (measured against libdoublefann; docs/fidelity.md). Its other constants are exact in float.
+FANN_ETA_PLUS, FANN_STEP_INIT = 1.2000000476837158, 0.10000000149011612  # float32(1.2), (0.1)
+STEP_INITS = {"irprop-": STEP_INIT, "fann": FANN_STEP_INIT}  # each rule's initial step
 
 
 @dataclass
@@ -31,8 +36,10 @@ class RpropState:
     prev_grad: torch.Tensor
 
     @classmethod
-    def fresh(cls, n: int, size: int, dtype: torch.dtype = torch.float64) -> RpropState:
-        return cls(torch.full((n, size), STEP_INIT, dtype=dtype), torch.zeros(n, size, dtype=dtype))
+    def fresh(
+        cls, n: int, size: int, step: float = STEP_INIT, dtype: torch.dtype = torch.float64
+    ) -> RpropState:
+        return cls(torch.full((n, size), step, dtype=dtype), torch.zeros(n, size, dtype=dtype))
 
 
 def irprop_minus(theta: torch.Tensor, grad: torch.Tensor, state: RpropState) -> None:
@@ -55,12 +62,12 @@ def fann_irprop_minus(theta: torch.Tensor, grad: torch.Tensor, state: RpropState
     """One step of FANN's iRprop- in place on ``theta``; ``grad`` (dE/dw) is consumed.
 
     FANN's slope is -grad. Per weight: step = max(step, 1e-4); if slope * previous slope >= 0 the
-    step grows (x1.2, at most 50), else it shrinks (x0.5) and the slope is zeroed; the weight
+    step grows (x1.2f, at most 50), else it shrinks (x0.5) and the slope is zeroed; the weight
     moves by -step if slope < 0, else by +step (a zero slope included); |w| <= 1500.
     """
     agreement = (grad * state.prev_grad).sign_()
     changed = agreement.clamp(max=0.0).neg_()  # 1 where the sign changed
-    factor = (1.0 - changed).mul_(ETA_PLUS - 1.0).add_(1.0).sub_(changed * (1.0 - ETA_MINUS))
+    factor = (1.0 - changed).mul_(FANN_ETA_PLUS - 1.0).add_(1.0).sub_(changed * (1.0 - ETA_MINUS))
     state.step.clamp_(min=FANN_STEP_FLOOR).mul_(factor).clamp_(STEP_MIN, STEP_MAX)
     grad.mul_(1.0 - changed)
     # slope < 0 <=> grad > 0: move down; otherwise (grad <= 0) move up
