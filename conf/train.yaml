@@ -14,6 +14,7 @@ episodes: 300
 threads: 1
 progress: true
 tuned: null  # a YAML file written by nfac-tune: its agent settings replace the defaults
+tuned_anyway: false  # true: use a tuned file made for another agent, world or preset
 
 hydra:
   job:

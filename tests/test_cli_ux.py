@@ -53,14 +53,14 @@ def test_completion_offers_no_internal_groups(tmp_path, prog):
     proc = command(prog, "-sc", "query=bash", cwd=tmp_path, env=env)
     words = proc.stdout.split()
     assert proc.returncode == 0 and words, proc.stderr
-    assert not [w for w in words if w.startswith(("per_world", "tuned"))], words
+    assert not [w for w in words if w.startswith(("per_world", "preset_agent"))], words
     if prog == "nfac-train":
-        assert {"agent=", "env=", "population="} <= set(words)
+        assert {"agent=", "env=", "population=", "tuned=", "tuned_anyway="} <= set(words)
 
 
 def test_completion_filter_leaves_other_commands_alone(capsys):
-    run_completing(lambda: print("agent= per_world= tuned env="), ["-sc", "query=bash"])
-    assert capsys.readouterr().out.split() == ["agent=", "env="]
+    run_completing(lambda: print("agent= per_world= tuned= env="), ["-sc", "query=bash"])
+    assert capsys.readouterr().out.split() == ["agent=", "tuned=", "env="]
     run_completing(lambda: print("per_world= stays"), ["env=cartpole"])
     assert capsys.readouterr().out.split() == ["per_world=", "stays"]
 

@@ -67,6 +67,7 @@ def test_python_compose_equals_the_command_line_field_by_field(args):
     assert proc.returncode == 0, proc.stderr
     plain = yaml.safe_load(proc.stdout)
     assert plain.pop("tuned") is None  # no tuned file named: nothing to merge
+    assert plain.pop("tuned_anyway") is False
     cli = from_dict(plain)
     assert dataclasses.asdict(cli) == dataclasses.asdict(compose(agent, world, *overrides))
 

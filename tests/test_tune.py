@@ -20,6 +20,7 @@ from omegaconf import OmegaConf
 from optuna.trial import TrialState
 
 from nfac.cli.train import compose_train
+from nfac.config import ConfigError
 from nfac.tune import (
     VOID,
     TuneError,
@@ -296,8 +297,19 @@ def test_the_exported_config_composes_to_its_trials_agent(tmp_path):
     trial = study.trials[summary["exported"]["trial"]]
 
     text = Path(cfg.export).read_text()
-    assert "study 't'" in text and "trial 0" in text and "optuna 5" in text and "git " in text
+    content = yaml.safe_load(text)
+    assert content["tuned_for"] == {"agent": "cacla", "env": "cartpole", "preset": "default"}
+    made = content["provenance"]
+    assert (made["study"], made["trial"], made["trials"]) == ("t", 0, 1)
+    assert made["tuning_score"] == trial.value and made["tuning_seeds"] == [0, 1]
+    assert made["fresh_score"] == summary["exported"]["fresh_score"]
+    assert made["fresh_seeds"] == [1000, 1001] and made["episodes"] == 6
+    assert str(tmp_path) not in text  # no absolute path: the file travels with a repository
+    assert "optuna 5" in text and "git " in text
     assert "held fixed during the study: critic_hidden" in text
+    # the platform's choice is in the study too, beside Optuna's selection-biased best_trial
+    chosen = study.user_attrs["exported"]
+    assert chosen["trial"] == trial.number and chosen["fresh_score"] == made["fresh_score"]
     # nfac-train composes it over agent/cacla.yaml only when asked (tuned=<file>)
     train, _ = compose_train(["agent=cacla", "env=cartpole", f"tuned={cfg.export}"])
     assert train.agent == with_agent(cfg.train, trial.params).agent
@@ -462,3 +474,84 @@ def test_two_worker_processes_share_a_study_on_a_postgresql_server(tmp_path):
             optuna.delete_study(
                 study_name=name, storage=_storage(config(tmp_path, f"storage={POSTGRES}"))
             )
+
+
+# --- tuned files say where they belong ------------------------------------------------------
+
+
+def _tuned_file(tmp_path: Path, agent="cacla", env="cartpole", preset="default") -> Path:
+    path = tmp_path / f"{agent}-{env}-{preset}.yaml"
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "tuned_for": {"agent": agent, "env": env, "preset": preset},
+                "provenance": {"study": "s", "trial": 3},
+                "agent": {"alpha_critic": 0.02, "decision_each": 3},
+            }
+        )
+    )
+    return path
+
+
+@pytest.mark.parametrize(
+    "made_for,run,named",
+    [
+        ({"preset": "default"}, ["preset=original"], "cacla on cartpole with preset=default"),
+        ({"env": "acrobot"}, [], "cacla on acrobot with preset=default"),
+        ({"agent": "nfac"}, [], "nfac on cartpole with preset=default"),
+    ],
+)
+def test_a_tuned_file_of_another_run_is_refused_unless_asked(tmp_path, made_for, run, named):
+    path = _tuned_file(tmp_path, **made_for)
+    args = ["agent=cacla", "env=cartpole", f"tuned={path}", *run]
+    with pytest.raises(ConfigError, match=f"was tuned for {named}, not cacla on cartpole") as e:
+        compose_train(args)
+    assert "set tuned_anyway=true" in str(e.value) and "\n" not in str(e.value)
+    cfg, _ = compose_train([*args, "tuned_anyway=true"])  # asked for explicitly
+    assert cfg.agent.alpha_critic == 0.02 and cfg.agent.decision_each == 3
+
+
+def test_a_tuned_file_of_this_run_and_a_file_of_the_first_format_are_used(tmp_path):
+    cfg, _ = compose_train(["agent=cacla", "env=cartpole", f"tuned={_tuned_file(tmp_path)}"])
+    assert cfg.agent.alpha_critic == 0.02 and cfg.agent.decision_each == 3
+    first = tmp_path / "flat.yaml"
+    first.write_text("alpha_critic: 0.03\n")  # settings alone: nothing to check them against
+    cfg, _ = compose_train(["agent=cacla", "env=cartpole", "preset=original", f"tuned={first}"])
+    assert cfg.agent.alpha_critic == 0.03
+
+
+def test_a_campaign_refuses_a_tuned_file_of_another_preset(tmp_path):
+    from nfac.campaign import CampaignError, define
+
+    spec = {
+        "name": "c",
+        "seeds": 2,
+        "agents": ["cacla"],
+        "worlds": ["cartpole"],
+        "episodes": {"cartpole": 3},
+        "preset": "original",
+        "overrides": {"cacla-cartpole": {"tuned": str(_tuned_file(tmp_path))}},
+    }
+    with pytest.raises(CampaignError, match="run cacla-cartpole: tuned=.* was tuned for cacla on "):
+        define(spec)
+    spec["overrides"]["cacla-cartpole"]["tuned_anyway"] = True
+    run = define(spec).runs["cacla-cartpole"]
+    assert run["agent"]["alpha_critic"] == 0.02 and "tuned_anyway" not in run
+
+
+def test_cfg_job_shows_the_settings_that_train(tmp_path):
+    path = _tuned_file(tmp_path)
+    args = ["--cfg", "job", "agent=cacla", "env=cartpole", f"tuned={path}", "agent.gamma=0.9"]
+    proc = subprocess.run(
+        [sys.executable, "-c", "from nfac.cli.train import main; main()", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    shown = yaml.safe_load(proc.stdout)
+    want, _ = compose_train(args[2:])
+    assert shown["agent"]["decision_each"] == 3 == want.agent.decision_each  # the file's
+    assert shown["agent"]["gamma"] == 0.9  # the command line still wins
+    assert not list(tmp_path.glob("outputs"))  # nothing run, nothing written

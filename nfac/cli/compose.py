@@ -74,7 +74,7 @@ def register_schemas() -> None:
     for name, cls in AGENT_CONFIGS.items():
         store.store(group="agent", name=f"{name}_schema", node=cls)
     store.store(group="env", name="schema", node=EnvConfig)
-    train = command_schema("TrainCommand", TrainConfig, tuned=str | None)
+    train = command_schema("TrainCommand", TrainConfig, tuned=str | None, tuned_anyway=bool)
     store.store(name="train_schema", node=train)
     store.store(name="campaign_schema", node=CampaignCommand)
     # a run's settings and the study's, its space named by a string

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import shutil
+import sys
 from pathlib import Path
 
 import hydra
@@ -14,7 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 from nfac import checks
 from nfac.cli import completion
 from nfac.cli.compose import agent_overrides
-from nfac.cli.errors import user_errors
+from nfac.cli.errors import fail, user_errors
 from nfac.cli.preflight import preflight
 from nfac.config import ConfigError, TrainConfig, as_plain, compose_plain, from_dict
 from nfac.engine.population import PopulationRun
@@ -100,8 +101,27 @@ def _check_new_run(plain: dict, args: list[str], run_dir: Path) -> None:
     check_train(plain, args)
 
 
+def _show_job_with_tuned(args: list[str]) -> bool:
+    """``--cfg job`` with a ``tuned=<file>``: Hydra would print the config without the file's
+    settings; print what trains instead (the file merged in, the command line still winning)."""
+    if not ("--cfg" in args or "-c" in args) or not any(a.startswith("tuned=") for a in args):
+        return False
+    flag = args.index("--cfg" if "--cfg" in args else "-c")
+    if args[flag + 1 : flag + 2] != ["job"]:
+        return False
+    overrides = args[:flag] + args[flag + 2 :]
+    try:
+        plain = as_plain(from_dict(compose_plain(overrides)))
+    except ConfigError as e:
+        fail(PROG, str(e))
+    print(OmegaConf.to_yaml(plain), end="")
+    return True
+
+
 def main() -> None:
     """``nfac-train env=acrobot agent=nfac seed=0 population=16 episodes=300``"""
     with user_errors(PROG, (), NOTHING_KEPT):  # Ctrl-C before the run (checks, Hydra setting up)
+        if _show_job_with_tuned(sys.argv[1:]):
+            return
         preflight(PROG, "train", check=_check_new_run)
         completion.run(_train)

@@ -48,7 +48,7 @@ def tune(cfg: TuneConfig) -> dict[str, Any]:
     fail_interrupted(study, journal=storage_url(cfg.storage, cfg.out).startswith("journal:"))
     with watch(cfg):
         failed = run_workers(cfg)
-    return finish(cfg, open_study(cfg), time.perf_counter() - started, failed)
+    return finish(cfg, open_study(cfg), started, failed)
 
 
 __all__ = [

@@ -9,6 +9,8 @@ study's output directory.
 from __future__ import annotations
 
 import dataclasses
+import logging
+import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from datetime import datetime
@@ -26,14 +28,17 @@ from nfac.tune.config import TuneConfig, storage_text
 from nfac.tune.objective import OBJECTIVE, evaluate, outcome, with_agent
 from nfac.tune.study import VOID, counted
 
+log = logging.getLogger("nfac.tune")
 PLOTS = ("optimization_history", "param_importances", "parallel_coordinate", "intermediate_values")
 
 
 def finish(
-    cfg: TuneConfig, study: optuna.Study, seconds: float, failed_workers: list[str] | None = None
+    cfg: TuneConfig, study: optuna.Study, started: float, failed_workers: list[str] | None = None
 ) -> dict[str, Any]:
-    """Re-evaluate, export, plot and summarise; returns the summary. ``failed_workers``: this
-    session's worker processes that died (``worker 1 exit code 1``), recorded in the summary."""
+    """Re-evaluate, export, plot and summarise; returns the summary. ``started``: the session's
+    ``time.perf_counter()`` at its start (its wall time includes the re-evaluation);
+    ``failed_workers``: this session's worker processes that died (``worker 1 exit code 1``),
+    recorded in the summary."""
     unfinished = len(counted(study)) < cfg.trials  # timeout= ended the session early
     results = [] if unfinished else reevaluate(cfg, study)
     chosen = None if unfinished else _choose(cfg, study, results)
@@ -50,8 +55,11 @@ def finish(
             "path": str(path) if path else None,
             "settings": tuned_settings(cfg, trial),
         }
+        # the platform's choice, in the study itself: Optuna's best_trial (and the dashboard's)
+        # is the best tuning score, biased upwards by selection; this one won on fresh seeds
+        study.set_user_attr("exported", {k: v for k, v in exported.items() if k != "settings"})
     plots = save_plots(study, cfg.out / "plots")
-    summary = _summary(cfg, study, results, exported, plots, seconds)
+    summary = _summary(cfg, study, results, exported, plots, time.perf_counter() - started)
     summary["failed_workers"] = list(failed_workers or [])
     summary["finished"] = not unfinished  # else no re-evaluation and no export: rerun to resume
     write_json(summary, cfg.out / "tuning_summary.json")
@@ -96,6 +104,15 @@ def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
 
     todo = [t for t in top if cached(t) is None]
     jobs = [(with_agent(cfg.train, t.params), seeds) for t in todo]
+    if todo:
+        log.info(
+            "re-evaluating trials %s on fresh seeds %d-%d, %d episodes each (%d at a time)",
+            ", ".join(str(t.number) for t in todo),
+            seeds[0],
+            seeds[-1],
+            episodes,
+            min(cfg.workers, len(jobs)),
+        )
     if cfg.workers > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(
             min(cfg.workers, len(jobs)), mp_context=get_context("spawn")
@@ -105,6 +122,14 @@ def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
         runs = [_fresh_run(*job) for job in jobs]
     for t, run in zip(todo, runs, strict=True):
         cache[str(t.number)] = {**run, "fresh_seeds": seeds, "episodes": episodes}
+        log.info(
+            "trial %d: %.4g on tuning seeds, %.4g on fresh seeds (%d of %d at the goal)",
+            t.number,
+            t.value,
+            run["fresh_score"],
+            run["reached_goal"],
+            len(seeds),
+        )
     if todo:
         study.set_user_attr("reevaluated", cache)
     return [
@@ -156,28 +181,21 @@ def tuned_settings(cfg: TuneConfig, trial: FrozenTrial) -> dict[str, Any]:
 def tuned_yaml(
     cfg: TuneConfig, study: optuna.Study, trial: FrozenTrial, fresh: float | None
 ) -> str:
+    """The exported file: where it belongs (``tuned_for``), where it came from (``provenance``)
+    and the agent settings (``nfac/tuned.py`` reads it). No absolute path: the file travels."""
     p = provenance()
     v = p["versions"]
-    seeds, fresh_seeds = cfg.seeds, cfg.fresh_seeds
     sense = "lower is better" if cfg.direction == "minimize" else "higher is better"
-    fresh_text = (
-        f"{fresh:.6g} on fresh seeds {fresh_seeds[0]}-{fresh_seeds[-1]}"
-        if fresh is not None
-        else "not re-evaluated"
-    )
     lines = [
-        f"# {cfg.train.agent.name} on {cfg.world}, tuned by nfac-tune "
-        f"({datetime.now().astimezone().isoformat(timespec='seconds')}).",
-        f"# study {study.study_name!r} in {storage_text(cfg.storage, cfg.out)}; "
-        f"trial {trial.number} of {len(counted(study))}.",
-        f"# score ({OBJECTIVE}, {sense}): "
-        f"{trial.value:.6g} on tuning seeds {seeds[0]}-{seeds[-1]}, {fresh_text}; "
-        f"{cfg.train.episodes} episodes.",
+        f"# {cfg.train.agent.name} on {cfg.world} (preset={cfg.train.preset}), tuned by "
+        f"nfac-tune ({datetime.now().astimezone().isoformat(timespec='seconds')}).",
+        f"# score: {OBJECTIVE}, {sense}.",
         f"# versions: nfac-platform {v.get('nfac-platform')}, optuna {v.get('optuna')}, "
         f"torch {v.get('torch')}, mujoco {v.get('mujoco')}, python {v.get('python')}; "
         f"git {p['git_commit'] or 'unknown'}{' (dirty)' if p['git_dirty'] else ''}.",
-        f"# use: nfac-train env={cfg.world} agent={cfg.train.agent.name} tuned=<this file> "
-        "(these keys replace the agent's defaults; the manifest records the file's hash).",
+        f"# use: nfac-train env={cfg.world} agent={cfg.train.agent.name} "
+        f"preset={cfg.train.preset} tuned=<this file> (its agent settings replace the "
+        "defaults; the manifest records the file's hash).",
     ]
     if cfg.fixed:
         lines.append(f"# held fixed during the study: {', '.join(sorted(cfg.fixed))}.")
@@ -185,8 +203,39 @@ def tuned_yaml(
         lines.append(
             "# the baseline trial (the defaults) won: nothing tried beat it on fresh seeds."
         )
-    body = yaml.safe_dump(tuned_settings(cfg, trial), sort_keys=False, default_flow_style=False)
+    seeds, fresh_seeds = cfg.seeds, cfg.fresh_seeds
+    content = {
+        "tuned_for": {"agent": cfg.train.agent.name, "env": cfg.world, "preset": cfg.train.preset},
+        "provenance": {
+            "study": study.study_name,
+            "storage": _portable(storage_text(cfg.storage, cfg.out)),
+            "trial": trial.number,
+            "trials": len(counted(study)),
+            "baseline": bool(trial.user_attrs.get("baseline")),
+            "episodes": cfg.train.episodes,
+            "tuning_score": trial.value,
+            "tuning_seeds": [seeds[0], seeds[-1]],
+            "fresh_score": fresh,
+            "fresh_seeds": [fresh_seeds[0], fresh_seeds[-1]] if fresh is not None else None,
+        },
+        "agent": tuned_settings(cfg, trial),
+    }
+    body = yaml.safe_dump(content, sort_keys=False, default_flow_style=None, width=100)
     return "\n".join(lines) + "\n" + body
+
+
+def _portable(storage: str) -> str:
+    """A storage as a file can carry it: a journal or SQLite file's path relative to the working
+    directory when it lies below it (the repository's studies/), else its name alone; an RDB
+    server's URL as it is (without password)."""
+    for scheme in ("journal:", "sqlite:///"):
+        if storage.startswith(scheme):
+            path = Path(storage.removeprefix(scheme))
+            try:
+                return scheme + str(path.relative_to(Path.cwd()))
+            except ValueError:
+                return scheme + path.name
+    return storage
 
 
 # --- plots and summary --------------------------------------------------------------------------
