@@ -282,7 +282,7 @@ def provenance_section(store: ResultsStore, out_dir: Path) -> Section:
         blocks.append(Text("No manifest.json was found beside these results."))
     for manifest in store.manifests:
         data = manifest.data
-        changed = defaults.differences(data.get("config") or {})
+        changed = defaults.differences(data.get("config") or {}, data.get("tuned"))
         facts = pd.DataFrame(
             [
                 ("config hash", str(data.get("config_hash", "—"))[:12]),
@@ -305,10 +305,10 @@ def provenance_section(store: ResultsStore, out_dir: Path) -> Section:
         )
         inner: list[Block] = [Table(facts)]
         if changed.empty:
-            inner.append(Text("No setting differs from the defaults (nfac/config.py)."))
+            inner.append(Text("No setting differs from the defaults (nfac/config/settings.py)."))
         else:
             inner += [
-                Text("Settings that differ from the defaults (nfac/config.py):"),
+                Text("Settings that differ from the defaults (nfac/config/settings.py):"),
                 Table(changed.astype(str)),
             ]
         inner.append(Details("The full manifest", [Table(key_values(data))]))

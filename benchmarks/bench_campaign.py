@@ -36,9 +36,10 @@ import time
 import tomllib
 from pathlib import Path
 
+import nfac.cli.campaign  # noqa: F401  (registers conf/campaign.yaml's root schema)
 from nfac.campaign import Campaign, define, run_campaign
-from nfac.cli.compose import compose_command
 from nfac.config import from_dict
+from nfac.config.composing import compose_command
 from nfac.engine.population import PopulationRun
 from nfac.engine.threads import limit_threads
 

@@ -40,14 +40,15 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
+import nfac.cli.campaign  # noqa: F401  (registers conf/campaign.yaml's root schema)
 from nfac.campaign import define
-from nfac.cli.compose import compose_command
 from nfac.config import from_dict
+from nfac.config.composing import compose_command
 from nfac.engine.population import PopulationRun
 
 try:
     from nfac.engine import kernel
-    from nfac.engine.kernel import warm_up
+    from nfac.engine.fit import warm_up
 except ImportError:  # an engine without the compiled kernel (e.g. an older checkout)
     kernel = None
 

@@ -25,7 +25,7 @@ import torch
 
 from nfac.config import compose
 from nfac.engine import kernel
-from nfac.engine.fit import Fitting
+from nfac.engine.fit import Fitting, warm_up
 from nfac.engine.nets import MLP
 from nfac.engine.population import PopulationRun
 
@@ -140,7 +140,7 @@ def main() -> None:
     parser.add_argument("--skip-training", action="store_true")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    kernel.warm_up()  # compile (or load) the fit kernel outside every timing
+    warm_up()  # compile (or load) the fit kernel outside every timing
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
     if not args.skip_training:
         for world in args.worlds:

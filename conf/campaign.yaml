@@ -4,7 +4,7 @@
 #   nfac-campaign backend=dask dask.scheduler_address=tcp://head:8786   # a Dask cluster
 # Rerunning the same command resumes; a changed config is refused unless fresh=true.
 defaults:
-  - campaign_schema  # the types of every key (nfac/cli/compose.py)
+  - campaign_schema  # the types of every key (nfac/cli/campaign.py)
   - _self_
   - campaign: quick
   # preset=default|original (conf/preset/) wins over the campaign's own preset; none: the campaign's

@@ -1,6 +1,6 @@
 # nfac-train: one population run. Override anything: nfac-train env=cartpole agent=cacla seed=0
 defaults:
-  - train_schema  # the types of every key (nfac/cli/compose.py)
+  - train_schema  # the types of every key (nfac/config/composing.py)
   - env: acrobot
   - agent: nfac
   - optional per_world@agent: ${agent}-${env}  # per-world defaults where the worlds differ

@@ -5,7 +5,7 @@
 # Rerun the same command to resume: the study name and storage identify it.
 # An agent setting given on the command line (agent.actor_epochs=300) is held fixed for the study.
 defaults:
-  - tune_schema  # the types of every key (nfac/cli/compose.py)
+  - tune_schema  # the types of every key (nfac/cli/tune.py)
   - env: acrobot
   - agent: nfac
   - optional per_world@agent: ${agent}-${env}

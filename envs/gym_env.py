@@ -16,9 +16,7 @@ import mujoco
 import numpy as np
 
 from envs.batched import STATE_SPEC, BatchedWorlds
-from envs.tasks import MAX_STEPS
 
-IDS = {"acrobot": "nfac/Acrobot-v0", "cartpole": "nfac/Cartpole-v0"}
 FPS = 100  # one frame per physics step of 0.01 s
 
 
@@ -106,17 +104,3 @@ class NfacEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-
-
-def register() -> None:
-    """Register the paper's worlds with Gymnasium (idempotent), with their batched stepper as the
-    vector entry point: ``gym.make_vec(id, n, vectorization_mode="vector_entry_point")``."""
-    for world, env_id in IDS.items():
-        if env_id not in gym.registry:
-            gym.register(
-                env_id,
-                entry_point=NfacEnv,
-                vector_entry_point="envs.vector_env:NfacVectorEnv",
-                max_episode_steps=MAX_STEPS,
-                kwargs={"world": world},
-            )

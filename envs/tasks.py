@@ -7,9 +7,12 @@ Every function takes arrays with a leading batch dimension ``[n, ...]``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
+
+if TYPE_CHECKING:  # the rules read a compiled model; importing them starts no MuJoCo
+    import mujoco
 
 MAX_STEPS = 500  # episode length limit of the paper
 

@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-from nfac.config import ConfigError
+from nfac.config.settings import ConfigError
 
 
 def apply_tuned(

@@ -14,6 +14,7 @@ import psutil
 import pytest
 from hydra import compose, initialize_config_module
 
+import nfac.cli.campaign  # noqa: F401  (registers conf/campaign.yaml's root schema)
 from analysis.load import load_store
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
 from nfac.campaign import worker as workers

@@ -2,6 +2,7 @@
 ``nfac.config.compose`` gives exactly what the ``nfac-train`` command line composes."""
 
 import dataclasses
+import importlib
 import re
 import subprocess
 import sys
@@ -12,7 +13,6 @@ import yaml
 
 import envs
 from envs.tasks import TASKS
-from nfac.cli.compose import compose_command
 from nfac.config import (
     AGENT_CONFIGS,
     AGENTS,
@@ -23,7 +23,8 @@ from nfac.config import (
     compose,
     from_dict,
 )
-from nfac.engine.agents import AGENTS as ENGINE_AGENTS
+from nfac.config.composing import compose_command
+from nfac.engine.agents import AGENT_CLASSES
 
 TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
 
@@ -97,7 +98,7 @@ def test_each_agent_carries_only_its_own_settings():
 def test_the_registries_agree():
     """Agent and world names exist once per layer, pinned here: the config's, the engine's and
     the worlds'."""
-    assert tuple(ENGINE_AGENTS) == AGENTS
+    assert tuple(AGENT_CLASSES) == AGENTS
     assert tuple(envs.WORLDS) == WORLDS
     for world in WORLDS:
         assert EnvConfig(world).exploration == TASKS[world].exploration
@@ -132,7 +133,9 @@ def test_composition_checks_keys_and_types_against_the_config_classes(override, 
 )
 def test_every_command_config_is_typed_by_its_schema(command, override, message):
     """The commands' roots (conf/train.yaml, campaign.yaml, tune.yaml) extend schemas built from
-    the config classes: a bad key or type is refused while composing, in one line."""
+    the config classes: a bad key or type is refused while composing, in one line. Each command
+    registers its root when imported (train's is the settings floor's own)."""
+    importlib.import_module(f"nfac.cli.{command}")
     with pytest.raises(ConfigError, match=re.escape(message)):
         compose_command(command, [override])
     assert compose_command(command, [])  # and the shipped configs compose

@@ -97,7 +97,7 @@ def test_fanns_rprop_uses_fanns_float_constants():
     from nfac.engine.rprop import FANN_ETA_PLUS, STEP_INITS, fann_irprop_minus
 
     assert FANN_ETA_PLUS == float(np.float32(1.2)) != 1.2
-    assert STEP_INITS == {"irprop-": 0.1, "fann": float(np.float32(0.1))}
+    assert {"irprop-": 0.1, "fann": float(np.float32(0.1))} == STEP_INITS
     theta, state = (
         torch.zeros(1, 2, dtype=torch.float64),
         RpropState.fresh(1, 2, STEP_INITS["fann"]),

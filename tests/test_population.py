@@ -115,7 +115,7 @@ def test_a_run_cut_pickled_and_resumed_equals_an_uninterrupted_one(agent):
     run = PopulationRun(config("cartpole", agent, 7, 4, 6, **kw))
     run.run(until=2)
     assert not run.finished
-    run = pickle.loads(pickle.dumps(run))  # a checkpoint on disk
+    run = pickle.loads(pickle.dumps(run))  # the whole state; checkpoints: tests/test_checkpoint.py
     run.run(until=4)
     run = pickle.loads(pickle.dumps(run))
     resumed = run.run()

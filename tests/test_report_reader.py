@@ -4,6 +4,7 @@ leads with results, keeps provenance short and relative, and embeds filmstrips."
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 from pathlib import Path
@@ -76,6 +77,41 @@ def test_differences_from_the_defaults_name_their_source():
         "agent.critic_epochs",
         "conf/per_world/nfac-cartpole.yaml",
     )
+
+
+def test_settings_from_the_tuned_file_a_run_read_are_credited_to_it(tmp_path: Path):
+    path = tmp_path / "elsewhere" / "nfac-cartpole.yaml"  # wherever tuned=<file> named it
+    path.parent.mkdir()
+    path.write_text("actor_epochs: 300\ngamma: 0.95\n")
+    record = {"path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+    run = {
+        "agent": {"name": "nfac", "actor_epochs": 300, "critic_epochs": 1000, "gamma": 0.9},
+        "env": {"name": "cartpole"},
+    }
+
+    def sources(table: pd.DataFrame) -> dict[str, str]:
+        return dict(zip(table.setting, table["from"], strict=True))
+
+    want = {
+        "agent.actor_epochs": "tuned=nfac-cartpole.yaml",
+        "agent.critic_epochs": "conf/per_world/nfac-cartpole.yaml",
+        "agent.gamma": "an override",  # the file's 0.95 lost to the command line's 0.9
+    }
+    assert sources(differences(run, record)) == want  # nfac-train: the manifest's "tuned"
+    campaign = {"runs": {"nfac-cartpole": run}, "tuned": {"nfac-cartpole": record}}
+    assert sources(differences(campaign)) == want  # a campaign: its config's, per run
+    path.write_text("actor_epochs: 400\n")  # not the file the run read: it cannot tell
+    changed = sources(differences(run, record))
+    assert (
+        changed["agent.actor_epochs"]
+        == "tuned=nfac-cartpole.yaml (changed since the run) or an override"
+    )
+    path.unlink()
+    gone = sources(differences(run, record))
+    assert (
+        gone["agent.actor_epochs"] == "tuned=nfac-cartpole.yaml (not readable here) or an override"
+    )
+    assert gone["agent.critic_epochs"] == "conf/per_world/nfac-cartpole.yaml"
 
 
 def test_report_leads_with_results_and_keeps_provenance_short(tmp_path: Path):

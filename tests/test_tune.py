@@ -19,6 +19,7 @@ from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
 from optuna.trial import TrialState
 
+import nfac.cli.tune  # noqa: F401  (registers conf/tune.yaml's root schema)
 from nfac.cli.train import compose_train
 from nfac.tune import (
     VOID,

@@ -52,7 +52,7 @@ def run_campaign(
     if any(run["agent"]["name"] == "nfac" for run in campaign.runs.values()):
         # the fit kernel compiled once here, into numba's on-disk cache, so that local workers
         # load it in a second instead of each compiling it (and missing progress notes)
-        from nfac.engine.kernel import warm_up
+        from nfac.engine.fit import warm_up
 
         warm_up()
     started = time.perf_counter()

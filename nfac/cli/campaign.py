@@ -3,13 +3,15 @@ and a definition in ``sweeps/campaign/``; under ``-m``, one campaign directory p
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import MISSING, DictConfig, OmegaConf
 
 from nfac import checks
 from nfac.campaign import Campaign, check_directory, check_runner, define, run_campaign, seed_text
@@ -17,9 +19,37 @@ from nfac.cli import completion
 from nfac.cli.errors import failed, user_errors
 from nfac.cli.preflight import preflight
 from nfac.config import ConfigError, from_dict
+from nfac.config.composing import register_root
 
 PROG = "nfac-campaign"
 KEPT = "rerun the same command to resume"  # finished chunks and checkpoints stay
+
+
+@dataclass
+class DaskSettings:
+    scheduler_address: str | None = None
+
+
+@dataclass
+class CampaignCommand:
+    """``conf/campaign.yaml``'s root schema: the definition (``sweeps/campaign/<name>.yaml``,
+    shaped as ``nfac.campaign.spec.CampaignSpec``) and how to run it. The definition stays
+    untyped here: a typed node refuses deletions (``~campaign.overrides``), and
+    ``nfac.campaign.define`` checks every key and value of it before anything runs;
+    ``check_runner`` checks the rest."""
+
+    campaign: Any = MISSING
+    preset: str | None = None
+    out: str = MISSING
+    checkpoint_every: int = MISSING
+    fresh: bool = MISSING
+    backend: str = MISSING
+    workers: int | None = None
+    dask: DaskSettings = dataclasses.field(default_factory=DaskSettings)
+    progress: bool = MISSING
+
+
+register_root("campaign_schema", CampaignCommand)  # before anything composes conf/campaign.yaml
 
 
 @hydra.main(version_base="1.3", config_path="pkg://conf", config_name="campaign")

@@ -7,14 +7,12 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from hydra import compose, initialize_config_module
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from omegaconf import OmegaConf
 
 from nfac import checks
-from nfac.cli.compose import schema_error
 from nfac.cli.errors import fail
 from nfac.config import ConfigError
+from nfac.config.composing import compose_with_run_dir, initialised
 
 
 def _sweeps(args: list[str]) -> bool:
@@ -28,8 +26,8 @@ def _sweeps(args: list[str]) -> bool:
 
 def _hydra_message(e: Exception) -> str:
     """Hydra's error (unknown option, bad override syntax, ...) in one line."""
-    if (error := schema_error(e)) is not None:
-        return str(error)
+    if isinstance(e, ConfigError):  # a key or value a schema refused, said already
+        return str(e)
     text = str(e).split("Config search path")[0]
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()] or [type(e).__name__]
     head, *rest = lines
@@ -52,18 +50,13 @@ def preflight(
     if any(a.startswith("-") for a in args) or _sweeps(args):
         return
     try:
-        with initialize_config_module("conf", version_base="1.3"):
-            cfg = compose(config_name, overrides=args, return_hydra_config=True)
-            run_dir = OmegaConf.select(cfg, "hydra.run.dir")
-            OmegaConf.set_struct(cfg, False)
-            cfg.pop("hydra")
-            plain = OmegaConf.to_container(cfg, resolve=True)
+        plain, run_dir = compose_with_run_dir(config_name, args)
     except Exception as e:
         fail(prog, _hydra_message(e))
     try:
         checks.writable_dir(run_dir, out_setting)
         if check is not None:
-            with initialize_config_module("conf", version_base="1.3"):
+            with initialised():  # the check's own composes share one set-up
                 check(plain, args, Path(run_dir))
     except ConfigError as e:
         fail(prog, str(e))

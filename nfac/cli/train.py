@@ -13,10 +13,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from nfac import checks
 from nfac.cli import completion
-from nfac.cli.compose import agent_overrides
 from nfac.cli.errors import user_errors
 from nfac.cli.preflight import preflight
 from nfac.config import ConfigError, TrainConfig, as_plain, compose_plain, from_dict
+from nfac.config.composing import agent_overrides
 from nfac.engine.population import PopulationRun
 from nfac.progress import Progress
 from nfac.store import policy

@@ -15,16 +15,24 @@ from omegaconf import DictConfig, OmegaConf
 
 from nfac import checks
 from nfac.cli import completion
-from nfac.cli.compose import agent_overrides
 from nfac.cli.errors import failed, user_errors
 from nfac.cli.preflight import preflight
-from nfac.config import ConfigError
-from nfac.tune import tune, tune_config
+from nfac.config import ConfigError, TrainConfig
+from nfac.config.composing import agent_overrides, command_schema, register_root
+from nfac.tune import TuneConfig, tune, tune_config
 
 PROG = "nfac-tune"
 KEPT = "rerun the same command to resume"  # the study's trials stay in its storage
 
 log = logging.getLogger("nfac.tune")
+
+# conf/tune.yaml's root schema: a run's settings and the study's, its space named by a string
+register_root(
+    "tune_schema",
+    command_schema(
+        "TuneCommand", TrainConfig, TuneConfig, skip=("train", "space", "fixed"), space=str
+    ),
+)
 
 
 @hydra.main(version_base="1.3", config_path="pkg://conf", config_name="tune")

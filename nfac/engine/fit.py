@@ -343,3 +343,25 @@ def outputs(net: MLP, theta: torch.Tensor, idx: np.ndarray, x: torch.Tensor, bac
         )  # fmt: skip
         return torch.from_numpy(out)
     return net.output(theta[torch.from_numpy(np.asarray(idx, dtype=np.int64))], x)
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every kernel, outside any timing: a fit, the forward
+    pass and CACLA's decision step, each once on a tiny network."""
+    if not kernel.AVAILABLE:
+        return
+    net = MLP(4, 3, 1, squash_output=True)
+    f = Fitting(net, 1, 4, 0.0, 2, backend="numba")
+    ones = torch.ones(1, 4, 4, dtype=torch.float64)
+    f.start(np.array([0]), ones, ones[..., :1], ones[..., :1], np.array([4]))
+    theta = torch.zeros(1, net.size, dtype=torch.float64)
+    f.epoch(theta)
+    kernel.forward_agents(
+        np.array([0]), ones.numpy(), np.array([4]), theta.numpy(), np.zeros((1, 4, 1)), 4, 3, 0
+    )
+    row, one = np.ones((1, 4)), np.ones(1)
+    kernel.cacla_steps(
+        np.array([0]), row, row, one, one, one, one, theta.numpy(), theta.numpy().copy(),
+        np.ones(1), np.empty(1), np.empty(1, dtype=bool), 4, 3, 3, 0, kernel.SQUASH, 0.1, 0.1,
+        0.5, True,
+    )  # fmt: skip

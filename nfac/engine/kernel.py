@@ -28,7 +28,8 @@ What holds numerically (tested in ``tests/test_kernel.py``):
   equally valid agents, so results are reproducible per path, not across paths.
 
 The kernel holds no state: arrays in, arrays out (the caller's numpy views of its tensors), so
-nothing compiled lives in a run's state and a pickled run resumes on either path.
+nothing compiled lives in a run's state, and a saved run (``nfac.store.checkpoint``) resumes on
+either path.
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ from nfac.engine.compiled import AVAILABLE, CLIPPED, FANN_RULE, LECUN, SQUASH, T
 
 if AVAILABLE:
     from nfac.engine.compiled import cacla_steps as cacla_steps  # CACLA's compiled decisions
-    from nfac.engine.compiled import fit_agents, forward_agents
+    from nfac.engine.compiled import fit_agents
+    from nfac.engine.compiled import forward_agents as forward_agents  # nfac.engine.fit's outputs
 
 # datasets shorter than LANES_BELOW fit with the hidden units in the SIMD lanes (``_epoch_lanes``),
 # in networks of LANES_MIN_UNITS hidden units or more (the actor's 5 units pad to 8): measured
@@ -60,7 +62,7 @@ def options(net, error: str, rule: str) -> int:
     )
 
 
-_POOLS: dict[int, ThreadPoolExecutor] = {}  # module state, never a run's: runs pickle without it
+_POOLS: dict[int, ThreadPoolExecutor] = {}  # module state, never a run's: a run saves without it
 
 
 def _pool(threads: int) -> ThreadPoolExecutor:
@@ -78,28 +80,3 @@ def run_fits(idx: np.ndarray, threads: int, *args) -> None:
     length = args[3]
     order = idx[np.argsort(-length[idx], kind="stable")]
     list(_pool(threads).map(lambda p: fit_agents(np.array([p]), *args), order))
-
-
-def warm_up() -> None:
-    """Compile (or load from numba's cache) every kernel, outside any timing."""
-    if not AVAILABLE:
-        return
-    import torch
-
-    from nfac.engine.fit import Fitting
-    from nfac.engine.nets import MLP
-
-    net = MLP(4, 3, 1, squash_output=True)
-    f = Fitting(net, 1, 4, 0.0, 2, backend="numba")
-    ones = torch.ones(1, 4, 4, dtype=torch.float64)
-    f.start(np.array([0]), ones, ones[..., :1], ones[..., :1], np.array([4]))
-    theta = torch.zeros(1, net.size, dtype=torch.float64)
-    f.epoch(theta)
-    forward_agents(
-        np.array([0]), ones.numpy(), np.array([4]), theta.numpy(), np.zeros((1, 4, 1)), 4, 3, 0
-    )
-    row, one = np.ones((1, 4)), np.ones(1)
-    cacla_steps(
-        np.array([0]), row, row, one, one, one, one, theta.numpy(), theta.numpy().copy(),
-        np.ones(1), np.empty(1), np.empty(1, dtype=bool), 4, 3, 3, 0, SQUASH, 0.1, 0.1, 0.5, True,
-    )  # fmt: skip

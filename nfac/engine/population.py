@@ -19,7 +19,7 @@ import torch
 
 from envs import MAX_STEPS, BatchedWorlds
 from nfac.config import TrainConfig
-from nfac.engine.agents import AGENTS
+from nfac.engine.agents import AGENT_CLASSES
 from nfac.engine.agents.common import AgentSpec
 from nfac.engine.explore import explorer
 from nfac.engine.inputs import Inputs
@@ -68,7 +68,7 @@ class PopulationRun:
             list(init_rngs),
             list(explore_rngs),
         )
-        self.agent = AGENTS[a.name](a, spec)
+        self.agent = AGENT_CLASSES[a.name](a, spec)
         everyone = np.arange(n)
         self.obs = self.inputs.see(everyone, self.worlds.reset(), self.worlds.steps)
         self.done = np.zeros(n, dtype=bool)
@@ -173,8 +173,9 @@ class PopulationRun:
         """Train until every agent has finished ``until`` episodes (all of them by default).
 
         ``progress(agent_episodes_done, agents_at_goal)`` is called after each round. A run can
-        be stopped at any ``until``, pickled (a checkpoint), and continued: each agent's results
-        do not depend on where the run was cut, because no agent depends on another.
+        be stopped at any ``until``, saved (``nfac.store.checkpoint``, no pickle), and continued:
+        each agent's results do not depend on where the run was cut, because no agent depends on
+        another.
         """
         torch.set_num_threads(self.cfg.threads)
         target = self.cfg.episodes if until is None else min(until, self.cfg.episodes)

@@ -26,7 +26,7 @@ import pandas as pd
 import torch
 
 from envs import MAX_STEPS
-from envs.gym_env import IDS
+from envs.registration import IDS
 from nfac.config import TrainConfig
 from nfac.reference.acting import explore, hold
 from nfac.reference.acting import measure as episode_measure

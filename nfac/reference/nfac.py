@@ -12,10 +12,11 @@ the engine to. After each episode, on that episode's transitions only:
      fitted by iRprop- from a fresh initialisation, until the fit error changes by less than
      iteration_tolerance twice in a row, or fitted_iterations.
 
-Covered: the default preset (NfacConfig in nfac/config.py, conf/per_world/) and the switches
-``discount``, ``actor_on_nonpositive``, ``critic_from_scratch`` and ``persist_actor_rprop``.
-The others (FANN's fit rules, LeCun units, the extra inputs, ``critic_selection=best``: see
-``FIXED``, hence not ``preset=original``) raise a ``ValueError`` naming the switch.
+Covered: the default preset (NfacConfig in nfac/config/settings.py, conf/per_world/) and the
+switches ``discount``, ``actor_on_nonpositive``, ``critic_from_scratch`` and
+``persist_actor_rprop``. The others (FANN's fit rules, LeCun units, the extra inputs,
+``critic_selection=best``: see ``FIXED``, hence not ``preset=original``) raise a ``ValueError``
+naming the switch.
 ``fit_backend`` says how the engine computes, not what: it is ignored.
 """
 
@@ -30,7 +31,7 @@ import pandas as pd
 import torch
 
 from envs import MAX_STEPS
-from envs.gym_env import IDS
+from envs.registration import IDS
 from nfac.config import TrainConfig
 from nfac.reference.acting import explore, hold
 from nfac.reference.acting import measure as episode_measure

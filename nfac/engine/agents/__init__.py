@@ -4,6 +4,7 @@ from nfac.engine.agents.cacla import CACLA
 from nfac.engine.agents.nfac import NFAC
 from nfac.engine.agents.random import Random
 
-AGENTS = {"nfac": NFAC, "cacla": CACLA, "random": Random}
+# the engine class that trains each agent, by name (nfac.config.AGENT_CONFIGS: its settings)
+AGENT_CLASSES = {"nfac": NFAC, "cacla": CACLA, "random": Random}
 
-__all__ = ["AGENTS", "CACLA", "NFAC", "Random"]
+__all__ = ["AGENT_CLASSES", "CACLA", "NFAC", "Random"]

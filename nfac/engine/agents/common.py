@@ -107,7 +107,7 @@ class Learners(Agents):
 
     @property
     def _backend(self) -> str:  # read at each call: a resumed run may switch paths
-        return getattr(self.cfg, "fit_backend", "torch")  # (runs pickled before it existed)
+        return self.cfg.fit_backend
 
     def act(self, idx: np.ndarray, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Greedy actions u and executed (exploratory) actions a for agents ``idx``."""

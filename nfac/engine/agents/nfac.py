@@ -46,12 +46,11 @@ class NFAC(Learners):
         self.critic_fit = Fitting(
             self.critic, n, capacity, cfg.critic_tolerance, cfg.critic_epochs, **rules
         )
-        # critic_selection=best: each agent's lowest-error iterate of the current update
+        # critic_selection=best: each agent's lowest-error iterate of the current update, and the
+        # iterations since it (more than PATIENCE of them end the update)
         self.best_critic = torch.zeros_like(self.theta_critic)
         self.best_error = np.full(n, np.inf)
-        self.non_improving = np.zeros(
-            n, dtype=np.int64
-        )  # busy: from an episode's end to its update's end
+        self.non_improving = np.zeros(n, dtype=np.int64)
         self.iteration = np.zeros(n, dtype=np.int64)
         self.iteration_error = np.full(n, np.nan)
         self.iteration_calm = np.zeros(n, dtype=np.int64)

@@ -1,12 +1,15 @@
-"""Composing ``conf/`` into a run's config: the one path the commands and ``nfac.config.compose``
-share, so that Python and the command line give the same run; and which agent settings a command
-line gives (they win over a tuned file, and ``nfac-tune`` holds them fixed)."""
+"""``conf/`` composed with Hydra's compose API: the one module below the commands that uses
+Hydra, so that ``nfac.config.compose`` and the commands compose the same run; the config classes
+registered as Hydra schemas; which agent settings a command line gives (they win over a tuned
+file, and ``nfac-tune`` holds them fixed). Imported only when something composes: importing
+``nfac.config`` does not load Hydra."""
 
 from __future__ import annotations
 
 import dataclasses
 import typing
-from dataclasses import dataclass
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -15,11 +18,10 @@ from hydra import initialize_config_module
 from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from omegaconf import MISSING, OmegaConf
+from omegaconf import MISSING, DictConfig, OmegaConf
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
-from nfac.config import AGENT_CONFIGS, ConfigError, EnvConfig, TrainConfig, describe
-from nfac.tuned import apply_tuned
+from nfac.config.settings import AGENT_CONFIGS, ConfigError, EnvConfig, TrainConfig, describe
 
 
 def command_schema(name: str, *parts: type, skip: tuple[str, ...] = (), **extra: Any) -> type:
@@ -40,48 +42,26 @@ def command_schema(name: str, *parts: type, skip: tuple[str, ...] = (), **extra:
     return dataclasses.make_dataclass(name, fields)
 
 
-@dataclass
-class DaskSettings:
-    scheduler_address: str | None = None
+def register_root(name: str, schema: type) -> None:
+    """A command's root schema (``name`` in its ``conf/<command>.yaml`` defaults list), which the
+    command registers when it is imported: ``nfac-campaign`` and ``nfac-tune`` register theirs;
+    a run's own schemas are registered here, because composing a run is this floor's job."""
+    ConfigStore.instance().store(name=name, node=schema)
 
 
-@dataclass
-class CampaignCommand:
-    """``conf/campaign.yaml``: the definition (``sweeps/campaign/<name>.yaml``, shaped as
-    ``nfac.campaign.spec.CampaignSpec``) and how to run it. The definition stays untyped here:
-    a typed node refuses deletions (``~campaign.overrides``), and ``nfac.campaign.define``
-    checks every key and value of it before anything runs; ``check_runner`` checks the rest."""
-
-    campaign: Any = MISSING
-    preset: str | None = None
-    out: str = MISSING
-    checkpoint_every: int = MISSING
-    fresh: bool = MISSING
-    backend: str = MISSING
-    workers: int | None = None
-    dask: DaskSettings = dataclasses.field(default_factory=DaskSettings)
-    progress: bool = MISSING
-
-
-def register_schemas() -> None:
+def _register_run_schemas() -> None:
     """The config dataclasses as Hydra schemas, which the YAML files extend: ``agent/<name>_schema``
-    and ``env/schema`` (``conf/agent/``, ``conf/env/``), ``train_schema`` and ``campaign_schema``
-    and ``tune_schema`` (the commands' roots). The dataclasses hold every default, and composing
-    checks every key and type against them."""
-    from nfac.tune.config import TuneConfig  # the tuning layer, not Hydra: imported on use
-
+    and ``env/schema`` (``conf/agent/``, ``conf/env/``) and ``train_schema`` (the root of
+    ``conf/train.yaml``). The dataclasses hold every default, and composing checks every key and
+    type against them."""
     store = ConfigStore.instance()
     for name, cls in AGENT_CONFIGS.items():
         store.store(group="agent", name=f"{name}_schema", node=cls)
     store.store(group="env", name="schema", node=EnvConfig)
-    train = command_schema("TrainCommand", TrainConfig, tuned=str | None)
-    store.store(name="train_schema", node=train)
-    store.store(name="campaign_schema", node=CampaignCommand)
-    # a run's settings and the study's, its space named by a string
-    tune = command_schema(
-        "TuneCommand", TrainConfig, TuneConfig, skip=("train", "space", "fixed"), space=str
-    )
-    store.store(name="tune_schema", node=tune)
+    register_root("train_schema", command_schema("TrainCommand", TrainConfig, tuned=str | None))
+
+
+_register_run_schemas()  # before anything composes conf/
 
 
 def schema_error(e: BaseException) -> ConfigError | None:
@@ -102,27 +82,42 @@ def schema_error(e: BaseException) -> ConfigError | None:
     return ConfigError(f"invalid {e.full_key}={e.value!r}: must be {kind}")
 
 
-def compose_command(config_name: str, overrides: list[str]) -> dict[str, Any]:
-    """A command's resolved config (``conf/<config_name>.yaml``: train, campaign, tune) composed
-    from ``overrides`` (Hydra's ``key=value`` syntax), as plain data without Hydra's own keys."""
+@contextmanager
+def initialised() -> Iterator[None]:
+    """Hydra initialised on ``conf/`` for the block, unless it already is (inside a Hydra app,
+    whose search path holds ``conf/``, or an outer block): several composes share one set-up."""
+    if GlobalHydra.instance().is_initialized():
+        yield
+        return
+    with initialize_config_module("conf", version_base="1.3"):
+        yield
+
+
+def _compose(config_name: str, overrides: Sequence[str], hydra_keys: bool = False) -> DictConfig:
     try:
-        if GlobalHydra.instance().is_initialized():  # inside a Hydra app: its search path has conf/
-            cfg = hydra_compose(config_name, overrides=list(overrides))
-        else:
-            with initialize_config_module("conf", version_base="1.3"):
-                cfg = hydra_compose(config_name, overrides=list(overrides))
+        with initialised():
+            return hydra_compose(config_name, list(overrides), return_hydra_config=hydra_keys)
     except Exception as e:
         if (error := schema_error(e)) is None:
             raise
         raise error from None
-    return OmegaConf.to_container(cfg, resolve=True)
 
 
-def compose_plain(overrides: list[str]) -> dict[str, Any]:
-    """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
-    syntax), as plain data, with a ``tuned=<file>`` merged in."""
-    plain = compose_command("train", overrides)
-    return apply_tuned(plain, agent_overrides(overrides))[0]
+def compose_command(config_name: str, overrides: Sequence[str]) -> dict[str, Any]:
+    """A command's resolved config (``conf/<config_name>.yaml``: train, campaign, tune) composed
+    from ``overrides`` (Hydra's ``key=value`` syntax), as plain data without Hydra's own keys.
+    A key or value a schema refuses is a ``ConfigError``; Hydra's own errors (an unknown option,
+    bad override syntax) pass through."""
+    return OmegaConf.to_container(_compose(config_name, overrides), resolve=True)
+
+
+def compose_with_run_dir(config_name: str, overrides: Sequence[str]) -> tuple[dict[str, Any], str]:
+    """``compose_command``, and the run directory Hydra will create for it (``hydra.run.dir``)."""
+    cfg = _compose(config_name, overrides, hydra_keys=True)
+    run_dir = OmegaConf.select(cfg, "hydra.run.dir")
+    OmegaConf.set_struct(cfg, False)
+    cfg.pop("hydra")
+    return OmegaConf.to_container(cfg, resolve=True), run_dir
 
 
 def agent_overrides(overrides: list[str]) -> list[str]:

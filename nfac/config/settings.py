@@ -1,7 +1,7 @@
-"""Typed configuration: every run is constructible from these dataclasses without Hydra.
-
-Hydra (``conf/``) only composes YAML into these shapes; ``from_dict`` checks and converts, and
-every invalid value raises ``ConfigError`` with a one-line message naming the field and its range.
+"""Every setting and its default, as dataclasses: every run is constructible from them without
+Hydra. ``conf/`` only composes YAML into these shapes (``nfac.config.composing``); ``from_dict``
+checks and converts, and every invalid value raises ``ConfigError`` with a one-line message
+naming the field and its range.
 """
 
 from __future__ import annotations
@@ -187,7 +187,7 @@ class CaclaConfig(LearnerConfig):
 
 
 AGENT_CONFIGS: dict[str, type] = {"nfac": NfacConfig, "cacla": CaclaConfig, "random": RandomConfig}
-AGENTS = tuple(AGENT_CONFIGS)
+AGENTS = tuple(AGENT_CONFIGS)  # the agents' names, as WORLDS holds the worlds'
 AgentConfig = NfacConfig | CaclaConfig | RandomConfig  # one agent's settings
 
 
@@ -327,23 +327,3 @@ def from_dict(values: dict[str, Any]) -> TrainConfig:
 def as_plain(cfg: TrainConfig) -> dict[str, Any]:
     """A run's config as plain data, every setting resolved: what manifests record and hash."""
     return dataclasses.asdict(cfg)
-
-
-def compose_plain(overrides: list[str]) -> dict[str, Any]:
-    """The resolved config ``nfac-train`` composes from ``overrides`` (Hydra's ``key=value``
-    syntax) as plain data, every setting resolved, with a ``tuned=<file>`` merged in."""
-    return as_plain(_composed(overrides))
-
-
-def _composed(overrides: list[str]) -> TrainConfig:
-    from nfac.cli.compose import compose_plain as compose_conf  # Hydra stays in nfac.cli
-
-    return from_dict(compose_conf(list(overrides)))
-
-
-def compose(agent: str, world: str, *overrides: str) -> TrainConfig:
-    """A run's validated config, composed exactly as ``nfac-train`` composes it: the agent's
-    defaults, ``conf/per_world/``, the preset's settings, a ``tuned=<file>`` if given, then
-    ``overrides`` in Hydra's ``key=value`` syntax, e.g. ``compose("nfac", "acrobot",
-    "preset=original", "agent.gamma=0.9", "population=16")``."""
-    return _composed([f"agent={agent}", f"env={world}", *overrides])
