@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-from nfac.config import ConfigError
+from nfac.config.settings import ConfigError
 
 FOR = ("agent", "env", "preset")  # what a tuned file belongs to, as a run's config names them
 
