@@ -14,7 +14,7 @@ from __future__ import annotations
 import glob
 import json
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
+from analysis.manifests import Coverage, coverage, distinguish, recorded_label
 from analysis.spec import ENVS
 
 PathLike = str | os.PathLike[str]
@@ -64,27 +65,40 @@ class Tuning:
 
 @dataclass(frozen=True)
 class ResultsStore:
-    """Everything the report needs from disk: the tidy frame and its provenance."""
+    """Everything the report needs from disk: the tidy frame and its provenance, and how much of
+    each campaign is there (``coverage``, one per campaign directory)."""
 
     frame: pd.DataFrame
     files: tuple[Path, ...]
     manifests: tuple[Manifest, ...]
     tuning: tuple[Tuning, ...]
+    coverage: tuple[Coverage, ...] = ()
 
 
-def load_store(paths: PathLike | Iterable[PathLike]) -> ResultsStore:
-    """Load results, manifests and tuning output from directories, Parquet files or globs."""
+Sources = PathLike | Iterable[PathLike] | Mapping[str, PathLike]
+
+
+def load_store(paths: Sources) -> ResultsStore:
+    """Load results, manifests and tuning output from directories, Parquet files or globs; a
+    mapping ``{label: path}`` names each path's variant itself."""
     targets = _expand(paths)
-    files = find_result_files(targets)
+    files, given = find_result_files(targets)
+    parts = [_check_schema(_read_parquet(f), f) for f in files]
+    homes = [_manifest_path(f) for f in files]
+    manifests = {h: Manifest(h, _read_json(h)) for h in dict.fromkeys(homes) if h is not None}
+    for part, name in zip(parts, _variants(parts, homes, manifests, given), strict=True):
+        if "variant" not in part.columns:
+            part["variant"] = name
     return ResultsStore(
-        frame=read_results(files),
+        frame=_combine(parts, files),
         files=tuple(files),
-        manifests=tuple(find_manifests(files)),
-        tuning=tuple(find_tuning(targets)),
+        manifests=tuple(manifests.values()),
+        tuning=tuple(find_tuning(t for _, t in targets)),
+        coverage=tuple(_coverage(parts, homes, manifests)),
     )
 
 
-def load_results(paths: PathLike | Iterable[PathLike]) -> pd.DataFrame:
+def load_results(paths: Sources) -> pd.DataFrame:
     """The tidy results frame of a campaign (or runs, Parquet files, globs): one row per run and
     episode, every file checked and combined. For example::
 
@@ -92,57 +106,69 @@ def load_results(paths: PathLike | Iterable[PathLike]) -> pd.DataFrame:
 
         frame = load_results("runs/quick")  # a directory, files, or a list of either
         frame.groupby(["env", "label", "episode"])["best"].median()  # Figure 2's median lines
+        both = load_results({"untuned": "runs/quick", "tuned": "runs/tuned"})  # two variants
 
     Columns, in this order: ``env``, ``agent``, ``label`` (the curve: the agent, or
-    ``"agent (variant)"``), ``seed`` (these four name a run), ``episode`` (1 to N, none missing),
-    ``steps`` (Acrobot: steps to reach the goal, Cartpole: steps the pole stayed up), ``goal``
-    (bool), ``best`` (the run's best-so-far steps), ``diverged`` (bool); then whatever else the
-    writer stored (nfac-train: return, critic_error, fitted_iterations, epochs, wall_time).
-    Unusable input raises :class:`ResultsError`; :func:`load_store` adds manifests and tuning.
+    ``"agent (variant)"`` where the agent's runs hold several variants), ``seed`` (these four
+    name a run), ``episode`` (1 to N, none missing), ``steps`` (Acrobot: steps to reach the goal,
+    Cartpole: steps the pole stayed up), ``goal`` (bool), ``best`` (the run's best-so-far steps),
+    ``diverged`` (bool), ``variant`` (what distinguishes the run: the label given for its path,
+    or its manifest's, see :mod:`analysis.manifests`; ``""`` for the plain defaults); then
+    whatever else the writer stored (nfac-train: return, critic_error, fitted_iterations,
+    epochs, wall_time). Unusable input raises :class:`ResultsError`; :func:`load_store` adds
+    manifests, tuning and each campaign's coverage.
     """
-    return read_results(find_result_files(_expand(paths)))
+    return load_store(paths).frame
 
 
 # --- finding files ---------------------------------------------------------------------------
 
 
-def _expand(paths: PathLike | Iterable[PathLike]) -> list[Path]:
-    """Arguments -> existing paths, with globs expanded (quoted globs reach us unexpanded)."""
-    if isinstance(paths, str | os.PathLike):
-        paths = [paths]
-    out: list[Path] = []
-    for raw in paths:
+def _expand(paths: Sources) -> list[tuple[str | None, Path]]:
+    """Arguments -> (label or None, existing path), with globs expanded (quoted globs reach us
+    unexpanded). An existing path is a path, whatever its characters: a Hydra sweep point's
+    directory has brackets."""
+    if isinstance(paths, Mapping):
+        sources = [(str(label), path) for label, path in paths.items()]
+    else:
+        sources = [(None, p) for p in ([paths] if isinstance(paths, str | os.PathLike) else paths)]
+    out: list[tuple[str | None, Path]] = []
+    for label, raw in sources:
         text = os.fspath(raw)
-        if any(ch in text for ch in "*?["):
+        if Path(text).exists():
+            out.append((label, Path(text)))
+        elif any(ch in text for ch in "*?["):
             matches = [Path(m) for m in sorted(glob.glob(text, recursive=True))]
             matches = [m for m in matches if m.is_dir() or m.suffix == ".parquet"]
             if not matches:
                 raise ResultsError(
                     f"{text}: the pattern matches no directory or .parquet file; check the path"
                 )
-            out.extend(matches)
-        elif not Path(text).exists():
-            raise ResultsError(f"{text}: no such file or directory; check the path")
+            out.extend((label, m) for m in matches)
         else:
-            out.append(Path(text))
+            raise ResultsError(f"{text}: no such file or directory; check the path")
     if not out:
         raise ResultsError("no input given; pass run or campaign directories or .parquet files")
     return out
 
 
-def find_result_files(targets: Iterable[Path]) -> list[Path]:
-    """All Parquet files under the targets, each once, in a stable order."""
-    files: list[Path] = []
-    for target in targets:
-        files.extend(_parquet_files(target))
-    unique = list(dict.fromkeys(f.resolve() for f in files))  # a file passed twice is read once
-    if not unique:
-        names = ", ".join(str(t) for t in targets)
+def find_result_files(
+    targets: Iterable[tuple[str | None, Path]],
+) -> tuple[list[Path], list[str | None]]:
+    """All Parquet files under the targets, each once, in a stable order, with the label given
+    for the target each was found under (the first, for a file found twice)."""
+    found: dict[Path, str | None] = {}
+    targets = list(targets)
+    for label, target in targets:
+        for f in _parquet_files(target):
+            found.setdefault(f.resolve(), label)  # a file passed twice is read once
+    if not found:
+        names = ", ".join(str(t) for _, t in targets)
         raise ResultsError(
             f"{names}: no results found (no results.parquet or chunks/*.parquet); "
             "point nfac-report at a run or campaign directory written by nfac-train"
         )
-    return unique
+    return list(found), list(found.values())
 
 
 def _parquet_files(target: Path) -> list[Path]:
@@ -170,15 +196,46 @@ def _results_in(directory: Path) -> list[Path]:
     return direct + sorted((directory / "chunks").glob("*.parquet"))
 
 
-def find_manifests(files: Iterable[Path]) -> list[Manifest]:
-    """The manifest beside each results file (run dir) or above its chunks/ (campaign dir)."""
-    seen: dict[Path, Manifest] = {}
-    for f in files:
-        home = f.parent.parent if f.parent.name == "chunks" else f.parent
-        path = home / "manifest.json"
-        if path.is_file() and path not in seen:
-            seen[path] = Manifest(path, _read_json(path))
-    return list(seen.values())
+def _manifest_path(file: Path) -> Path | None:
+    """The manifest beside a results file (run dir) or above its chunks/ (campaign dir)."""
+    home = file.parent.parent if file.parent.name == "chunks" else file.parent
+    path = home / "manifest.json"
+    return path if path.is_file() else None
+
+
+def _variants(
+    parts: list[pd.DataFrame],
+    homes: list[Path | None],
+    manifests: dict[Path, Manifest],
+    given: list[str | None],
+) -> list[str]:
+    """Each file's variant: the label given for its path, else its manifest's (told apart where
+    one label covers different configs, :func:`analysis.manifests.distinguish`), else ``""``."""
+    paths = list(manifests)
+    runs = [set() for _ in paths]
+    for part, home in zip(parts, homes, strict=True):
+        if home is not None:
+            runs[paths.index(home)] |= set(zip(part["agent"], part["env"], strict=True))
+    data = [manifests[p].data for p in paths]
+    names = dict(zip(paths, distinguish([recorded_label(d) for d in data], data, runs), strict=True))
+    return [
+        label if label is not None else names.get(home, "") if home is not None else ""
+        for label, home in zip(given, homes, strict=True)
+    ]
+
+
+def _coverage(
+    parts: list[pd.DataFrame], homes: list[Path | None], manifests: dict[Path, Manifest]
+) -> list[Coverage]:
+    """How much of each campaign (a manifest that defines its runs) its results hold."""
+    present: dict[Path, dict[tuple[str, str, int], int]] = {}
+    for part, home in zip(parts, homes, strict=True):
+        if home is None:
+            continue
+        lengths = part.groupby(["agent", "env", "seed"])["episode"].max()
+        present.setdefault(home, {}).update(lengths.to_dict())
+    found = (coverage(path, m.data, present.get(path, {})) for path, m in manifests.items())
+    return [c for c in found if c is not None]
 
 
 def find_tuning(targets: Iterable[Path]) -> list[Tuning]:
@@ -213,37 +270,39 @@ def _read_json(path: Path) -> dict[str, Any]:
 # --- reading and checking --------------------------------------------------------------------
 
 
-def read_results(files: Iterable[Path]) -> pd.DataFrame:
-    """Read, check and combine Parquet files; add `label`, `diverged` and (checked) `best`."""
-    files = list(files)
-    if not files:
-        raise ResultsError("no results files to read; pass run or campaign directories")
-    parts = []
-    for i, path in enumerate(files):
-        part = _check_schema(_read_parquet(path), path)
-        part["_file"] = i
-        parts.append(part)
-    return _combine(pd.concat(parts, ignore_index=True), files)
-
-
 def check_frame(frame: pd.DataFrame, source: str = "<frame>") -> pd.DataFrame:
-    """Check an in-memory results frame and add `label`, `diverged` and `best`, as on loading."""
-    part = _check_schema(frame, Path(source))
-    part["_file"] = 0
-    return _combine(part, [Path(source)])
+    """Check an in-memory results frame and add `label`, `variant`, `diverged` and `best`, as on
+    loading."""
+    return _combine([_check_schema(frame, Path(source))], [Path(source)])
 
 
-def _combine(frame: pd.DataFrame, files: list[Path]) -> pd.DataFrame:
-    """Checks across files (duplicates, complete runs, best-so-far), then a tidy column order."""
+def _combine(parts: list[pd.DataFrame], files: list[Path]) -> pd.DataFrame:
+    """One frame of the files' rows, labelled by variant; checks across files (duplicates,
+    complete runs, best-so-far), then a tidy column order."""
+    frame = pd.concat([p.assign(_file=i) for i, p in enumerate(parts)], ignore_index=True)
     if frame.empty:
         names = ", ".join(str(f) for f in files)
         raise ResultsError(f"{names}: the files hold no rows; the runs wrote nothing yet")
+    frame = _with_labels(frame)
     _check_duplicates(frame, files)
     frame = frame.sort_values(RUN + ["episode"], ignore_index=True)
     _check_episodes(frame, files)
     frame = _with_best(frame, files)
-    front = RUN + ["episode", "steps", "goal", "best", "diverged"]
+    front = RUN + ["episode", "steps", "goal", "best", "diverged", "variant"]
     return frame[front + [c for c in frame.columns if c not in front and c != "_file"]]
+
+
+def _with_labels(frame: pd.DataFrame) -> pd.DataFrame:
+    """The curve of each row: the agent's name while all its runs are one variant (Figure 2's
+    three curves), ``"agent (variant)"`` once they are several; a `label` column stays as is."""
+    if "variant" not in frame.columns:
+        frame["variant"] = ""
+    frame["variant"] = frame["variant"].fillna("")
+    several = frame.groupby("agent")["variant"].transform("nunique") > 1
+    named = several & (frame["variant"] != "")
+    derived = frame["agent"].where(~named, frame["agent"] + " (" + frame["variant"] + ")")
+    frame["label"] = frame["label"].fillna(derived) if "label" in frame.columns else derived
+    return frame
 
 
 def _read_parquet(path: Path) -> pd.DataFrame:
@@ -282,10 +341,6 @@ def _check_schema(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
         if bad.any():
             value = frame.loc[bad, column].iloc[0]
             raise ResultsError(f"{path}: column {column!r} holds {value}, expected >= {low}")
-    if "label" not in frame.columns:
-        frame["label"] = frame["agent"]
-        if "variant" in frame.columns:  # distinct configs of one agent become distinct curves
-            frame["label"] = frame["agent"] + " (" + frame["variant"] + ")"
     if "diverged" not in frame.columns:
         frame["diverged"] = False
     return frame
@@ -336,7 +391,8 @@ def _check_duplicates(frame: pd.DataFrame, files: list[Path]) -> None:
     raise ResultsError(
         f"{where}: duplicate rows for {_run_text(first)} episode {first['episode']} "
         f"({int(dup.sum())} duplicated rows in all); the same run is stored twice — "
-        "pass each run or campaign once, or delete the duplicate file"
+        "pass each run or campaign once, delete the duplicate file, or compare them as "
+        "variants named on the command line (nfac-report a=DIR b=DIR)"
     )
 
 

@@ -23,7 +23,14 @@ from typing import Any, NoReturn
 
 from nfac import checks
 from nfac.campaign.spec import Campaign, CampaignError
-from nfac.store.results import config_hash, differences, manifest, provenance, write_json
+from nfac.store.results import (
+    config_hash,
+    differences,
+    manifest,
+    provenance,
+    variant,
+    write_json,
+)
 
 log = logging.getLogger("nfac.campaign")
 
@@ -96,13 +103,17 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
             tmp.unlink()
     for old in (out / "checkpoints").glob("*.pkl"):  # an earlier version's: never unpickled
         log.warning("ignoring %s: pickled checkpoints are never loaded (delete it)", old)
+    named = campaign.variant or variant({}, campaign=campaign.name)
     if record is not None:
         if record.get("config_hash") != config_hash(campaign.config()):
             _grow(out, record, campaign, session)
         _warn_provenance(record)
         campaign = dataclasses.replace(campaign, segments=tuple(record.get("seed_segments", [])))
     else:
-        record = manifest(campaign.config(), campaign.seeds())
+        record = manifest(campaign.config(), campaign.seeds(), named)
+    # what distinguishes it, kept from the first session (a campaign begun before variants were
+    # recorded gets it now: its config has not changed)
+    record.setdefault("variant", named)
     # The manifest keeps the first session's provenance; every session is listed under it.
     record["sessions"] = [*record.get("sessions", []), session]
     write_json(record, path)

@@ -9,6 +9,7 @@ import logging
 import os
 import time
 from collections.abc import Iterator
+from shlex import quote
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -94,7 +95,10 @@ def run_campaign(
     if failures:
         log.error("%d of %d chunks failed; rerun to retry them", len(failures), len(chunks))
     else:
-        log.info("campaign %s complete in %.1f min: nfac-report %s", campaign.name, minutes, out)
+        # quoted: a sweep point's directory may hold characters a shell would expand
+        log.info(
+            "campaign %s complete in %.1f min: nfac-report %s", campaign.name, minutes, quote(str(out))
+        )
     return failures
 
 

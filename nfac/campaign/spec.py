@@ -61,6 +61,9 @@ class Campaign:
     # own, so the chunks (and files) of the earlier seeds stay as they were
     segments: tuple[int, ...] = ()
     tuned: dict[str, dict] = field(default_factory=dict)  # run -> the tuned file it used
+    # what distinguishes the campaign (nfac.store.results.variant; none: its name alone), in its
+    # manifest for the report; not in config(): it names the results, it does not decide them
+    variant: dict[str, Any] | None = None
 
     @classmethod
     def of(cls, name: str, configs: list[TrainConfig], chunk_size: int = 25) -> Campaign:

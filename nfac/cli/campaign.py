@@ -3,6 +3,8 @@ and a definition in ``sweeps/campaign/``; under ``-m``, one campaign directory p
 
 from __future__ import annotations
 
+import dataclasses
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +17,8 @@ from nfac import checks
 from nfac.campaign import Campaign, check_directory, check_runner, define, run_campaign, seed_text
 from nfac.cli import completion
 from nfac.cli.errors import failed, user_errors
-from nfac.cli.preflight import preflight
+from nfac.cli.preflight import preflight, swept_keys_only
+from nfac.cli.variant import campaign_variant
 from nfac.config import ConfigError, from_dict
 
 PROG = "nfac-campaign"
@@ -25,7 +28,10 @@ KEPT = "rerun the same command to resume"  # finished chunks and checkpoints sta
 @hydra.main(version_base="1.3", config_path="pkg://conf", config_name="campaign")
 def _campaign(cfg: DictConfig) -> None:
     with user_errors(PROG, (ConfigError,), KEPT):
-        campaign = define_command(OmegaConf.to_container(cfg, resolve=True))
+        plain = OmegaConf.to_container(cfg, resolve=True)
+        campaign = define_command(plain)
+        overrides = list(HydraConfig.get().overrides.task)
+        campaign = dataclasses.replace(campaign, variant=campaign_variant(plain, overrides))
         failures = run_campaign(
             campaign,
             campaign_dir(cfg),
@@ -74,4 +80,5 @@ def main() -> None:
     """``nfac-campaign campaign=quick [workers=2] [backend=dask] [fresh=true]``"""
     with user_errors(PROG, (), KEPT):  # Ctrl-C before the campaign (checks, Hydra setting up)
         preflight(PROG, "campaign", "out", _check_command)
+        sys.argv += swept_keys_only(sys.argv[1:], "campaign")  # -m: name points by swept keys
         completion.run(_campaign)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
+from importlib import resources
 from pathlib import Path
 
 from hydra import compose, initialize_config_module
@@ -24,6 +25,33 @@ def _sweeps(args: list[str]) -> bool:
         return any(o.is_sweep_override() for o in OverridesParser.create().parse_overrides(args))
     except Exception:  # bad syntax: composing reports it in one line
         return False
+
+
+EXCLUDE = "hydra.job.config.override_dirname.exclude_keys"
+
+
+def swept_keys_only(args: list[str], config_name: str) -> list[str]:
+    """Under ``-m``, the Hydra override that names each sweep point's directory after its swept
+    keys only: ``hydra.job.override_dirname`` otherwise holds every override of the point, so
+    that the settings a real campaign needs make paths too long, and a list value's brackets
+    make them read as glob patterns. Hydra passes the override on to every point (and every
+    launcher); ``[]`` when there is no sweep or the command line sets the key itself."""
+    if not {"-m", "--multirun"} & set(args):
+        return []
+    try:
+        overrides = OverridesParser.create().parse_overrides([a for a in args if a[:1] != "-"])
+    except Exception:  # bad syntax or a flag's value: Hydra reports it
+        return []
+    if any(o.key_or_group == EXCLUDE for o in overrides):
+        return []
+    fixed = [
+        o.key_or_group
+        for o in overrides
+        if not o.is_sweep_override() and not o.is_hydra_override()
+    ]
+    conf = OmegaConf.load(resources.files("conf").joinpath(f"{config_name}.yaml"))
+    keys = [*OmegaConf.select(conf, EXCLUDE, default=[]), *dict.fromkeys(fixed)]
+    return [f"{EXCLUDE}=[{','.join(repr(k) for k in keys)}]"] if fixed else []
 
 
 def _hydra_message(e: Exception) -> str:

@@ -16,6 +16,7 @@ from nfac.cli import completion
 from nfac.cli.compose import agent_overrides
 from nfac.cli.errors import user_errors
 from nfac.cli.preflight import preflight
+from nfac.cli.variant import train_variant
 from nfac.config import ConfigError, TrainConfig, as_plain, compose_plain, from_dict
 from nfac.engine.population import PopulationRun
 from nfac.progress import Progress
@@ -47,8 +48,15 @@ def compose_train(overrides: list[str]) -> tuple[TrainConfig, dict]:
     return from_dict(plain), plain
 
 
-def run_population(cfg: TrainConfig, out: Path, plain: dict, tuned: dict | None = None) -> None:
-    """Train, then write ``results.parquet`` and ``manifest.json`` in ``out``."""
+def run_population(
+    cfg: TrainConfig,
+    out: Path,
+    plain: dict,
+    tuned: dict | None = None,
+    variant: dict | None = None,
+) -> None:
+    """Train, then write ``results.parquet`` and ``manifest.json`` in ``out``; ``variant``: what
+    distinguishes the run (``nfac.cli.variant.train_variant``; none: the plain defaults)."""
     n = cfg.population
     run = PopulationRun(cfg)
     bar = Progress(n * cfg.episodes, f"{cfg.agent.name} on {cfg.env.name}, {n} seeds", cfg.progress)
@@ -60,7 +68,7 @@ def run_population(cfg: TrainConfig, out: Path, plain: dict, tuned: dict | None 
     with bar:
         df = run.run(progress)
     write_parquet(df, out / "results.parquet")
-    write_json({**manifest(plain, cfg.seeds), "tuned": tuned}, out / "manifest.json")
+    write_json({**manifest(plain, cfg.seeds, variant), "tuned": tuned}, out / "manifest.json")
     policy.save(out / policy.FILE, run.agent, cfg, run.seeds)  # for nfac-video
     last = df[df.episode == df.groupby("seed").episode.transform("max")]
     q = np.percentile(last.best, [25, 50, 75])
@@ -82,10 +90,9 @@ def _train(cfg: DictConfig) -> None:
     kept = f"{NOTHING_KEPT} (the run directory is removed)"
     with user_errors(PROG, (ConfigError,), kept, cleanup=lambda: _discard(out)):
         _refuse_used(out)
-        train_cfg, plain, tuned = check_train(
-            OmegaConf.to_container(cfg, resolve=True), list(HydraConfig.get().overrides.task)
-        )
-        run_population(train_cfg, out, plain, tuned)
+        overrides = list(HydraConfig.get().overrides.task)
+        train_cfg, plain, tuned = check_train(OmegaConf.to_container(cfg, resolve=True), overrides)
+        run_population(train_cfg, out, plain, tuned, train_variant(plain, overrides, tuned))
 
 
 def _discard(out: Path) -> None:

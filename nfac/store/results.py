@@ -143,5 +143,34 @@ def provenance() -> dict[str, Any]:
     }
 
 
-def manifest(config: dict, seeds: list[int]) -> dict[str, Any]:
-    return {"config": config, "config_hash": config_hash(config), "seeds": seeds, **provenance()}
+def _label_value(key: str, value: Any) -> str:
+    """A setting's value as a label shows it: a tuned file by its name, lists without spaces."""
+    if key.split(".")[-1] == "tuned" and isinstance(value, str):
+        return Path(value).name
+    if isinstance(value, str):
+        return value
+    return json.dumps(value, separators=(",", ":"), default=str)  # true, 0.05, [1,2], null
+
+
+def variant(settings: dict[str, Any], campaign: str | None = None) -> dict[str, Any]:
+    """What distinguishes a run from its baseline (the defaults, or the named campaign
+    definition), for the report to keep variants apart: the campaign's name and the settings
+    changed on top of it, as a short label: ``quick, preset=default,
+    cacla-cartpole.agent.alpha_actor=0.05``; ``""`` for a run of the plain defaults."""
+    items = [f"{key}={_label_value(key, value)}" for key, value in settings.items()]
+    label = ", ".join([campaign, *items] if campaign else items)
+    return {"label": label, "campaign": campaign, "settings": dict(settings)}
+
+
+def manifest(
+    config: dict, seeds: list[int], variant_record: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """A results directory's manifest: the resolved config and its hash, the seeds, what
+    distinguishes the run (``variant``: none given, the plain defaults) and the provenance."""
+    return {
+        "config": config,
+        "config_hash": config_hash(config),
+        "seeds": seeds,
+        "variant": variant_record if variant_record is not None else variant({}),
+        **provenance(),
+    }
