@@ -26,6 +26,13 @@ class Text:
 
 
 @dataclass(frozen=True)
+class Note:
+    """What the reader must know before any number (an unfinished campaign): set apart."""
+
+    text: str
+
+
+@dataclass(frozen=True)
 class Table:
     frame: pd.DataFrame
 
@@ -56,7 +63,7 @@ class Section:
     level: int = 2
 
 
-Block = Text | Table | Image | Code | Details | Section
+Block = Text | Note | Table | Image | Code | Details | Section
 
 # --- HTML --------------------------------------------------------------------------------------
 
@@ -71,6 +78,8 @@ figure { margin: 1em 0; } figure img { max-width: 100%; }
 figcaption { color: #555; font-size: 0.9em; }
 pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; font-size: 0.85em; }
 details { margin: 0.6em 0; } summary { cursor: pointer; color: #345; }
+.subtitle { color: #444; margin-top: -0.4em; }
+.note { background: #fff4e0; border-left: 4px solid #e0a030; padding: 0.5em 0.8em; }
 @media print {
   body { max-width: none; margin: 0; font-size: 9.5pt; }
   figure, table { break-inside: avoid; }
@@ -79,13 +88,14 @@ details { margin: 0.6em 0; } summary { cursor: pointer; color: #345; }
 """
 
 
-def render_html(title: str, blocks: list[Block]) -> str:
+def render_html(title: str, blocks: list[Block], subtitle: str = "") -> str:
     """A standalone HTML page: styles and figures inline, no external reference."""
     body = "\n".join(_html(b) for b in blocks)
+    sub = f'<p class="subtitle">{html.escape(subtitle)}</p>\n' if subtitle else ""
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         f"<title>{html.escape(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
-        f"<h1>{html.escape(title)}</h1>\n{body}\n</body>\n</html>\n"
+        f"<h1>{html.escape(title)}</h1>\n{sub}{body}\n</body>\n</html>\n"
     )
 
 
@@ -99,6 +109,8 @@ def _html(block: Block) -> str:
         return f"<details>\n<summary>{html.escape(block.summary)}</summary>\n{inner}\n</details>"
     if isinstance(block, Text):
         return f"<p>{html.escape(block.text)}</p>"
+    if isinstance(block, Note):
+        return f'<p class="note">{html.escape(block.text)}</p>'
     if isinstance(block, Code):
         return f"<pre><code>{html.escape(block.text)}</code></pre>"
     if isinstance(block, Table):
@@ -114,9 +126,10 @@ def _html(block: Block) -> str:
 # --- Markdown ----------------------------------------------------------------------------------
 
 
-def render_markdown(title: str, blocks: list[Block], out_dir: Path) -> str:
+def render_markdown(title: str, blocks: list[Block], out_dir: Path, subtitle: str = "") -> str:
     """The Markdown twin; images are links to the PNG files in `out_dir`."""
-    return f"# {title}\n\n" + "\n\n".join(_markdown(b, out_dir) for b in blocks) + "\n"
+    head = f"# {title}\n\n" + (f"*{subtitle}*\n\n" if subtitle else "")
+    return head + "\n\n".join(_markdown(b, out_dir) for b in blocks) + "\n"
 
 
 def _markdown(block: Block, out_dir: Path) -> str:
@@ -130,6 +143,8 @@ def _markdown(block: Block, out_dir: Path) -> str:
         )
     if isinstance(block, Text):
         return block.text
+    if isinstance(block, Note):
+        return f"> **Note:** {block.text}"
     if isinstance(block, Code):
         return f"```\n{block.text}\n```"
     if isinstance(block, Table):

@@ -18,7 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from analysis.curves import curve_pairs, curve_rows
-from analysis.spec import ENVS, HORIZON, EnvSpec, display_name
+from analysis.spec import HORIZON, EnvSpec, display_name, worlds_in
 
 _PALETTE = sns.color_palette("deep", 10)
 _AGENT_COLOR = {"nfac": _PALETTE[0], "cacla": _PALETTE[3], "random": _PALETTE[7]}
@@ -114,7 +114,7 @@ def draw_success(success: pd.DataFrame) -> Figure:
             )
             line.set_linestyle(dashes)
         ax.set_ylim(-0.02, 1.02)
-        ax.set_ylabel(f"fraction of runs that {spec.goal_text} so far")
+        ax.set_ylabel("fraction of runs")  # what counts as the goal: the panel's title
         _note_coinciding(ax, rows, "rate", percent=True)
 
     title = "Runs at the goal so far, with 95% Wilson intervals"
@@ -145,7 +145,7 @@ def _figure2_title(spec: EnvSpec) -> str:
 
 
 def _success_title(spec: EnvSpec) -> str:
-    return f"{spec.display}: runs that {spec.goal_text} (higher is better)"
+    return f"{spec.display}: runs that {spec.goal_text} so far (higher is better)"
 
 
 def _styles(pairs: list[tuple[str, str]]) -> dict[tuple[str, str], tuple]:
@@ -203,19 +203,18 @@ Draw = Callable[[Axes, pd.DataFrame, EnvSpec, dict], None]
 
 
 def _panels(data: pd.DataFrame, draw: Draw, title: str, panel_title) -> Figure:
-    """One panel per world (as in the paper), one styled curve per (agent, label)."""
+    """One panel per world the data holds (as in the paper, in its order), one styled curve per
+    (agent, label)."""
+    specs = worlds_in(data["env"])
     with mpl.rc_context(_RC), sns.axes_style("whitegrid"), sns.plotting_context("paper"):
-        fig = Figure(figsize=(11, 4.2), layout="constrained")
+        fig = Figure(figsize=(5.5 * len(specs), 4.2), layout="constrained")
         FigureCanvasAgg(fig)
-        axes = fig.subplots(1, len(ENVS), squeeze=False)[0]
+        axes = fig.subplots(1, len(specs), squeeze=False)[0]
         styles = _styles(curve_pairs(data))
-        for ax, spec in zip(axes, ENVS.values(), strict=True):
+        for ax, spec in zip(axes, specs, strict=True):
             rows = data[data["env"] == spec.name]
             ax.set_title(panel_title(spec))
             ax.set_xlabel("episode")
-            if rows.empty:
-                ax.text(0.5, 0.5, "no runs", ha="center", va="center", transform=ax.transAxes)
-                continue
             draw(ax, rows, spec, styles)
             ax.set_xlim(0, x_limit(int(rows["episode"].max()), spec))
             ax.legend(loc="best")  # fast enough here (< 0.1 s for 3 x 3000 points)

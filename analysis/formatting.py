@@ -4,6 +4,7 @@ JSON as key-value rows, paths relative to the report."""
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -22,6 +23,25 @@ def is_missing(value: Any) -> bool:
 def fmt(value: Any, spec: str = "g") -> str:
     """A number for a table: '—' for missing, integers without a decimal point."""
     return MISSING if is_missing(value) else format(value, spec)
+
+
+def fmt_interval(lo: float, hi: float) -> str:
+    """A confidence interval of whole-number data (steps) at the data's resolution: ``[407,
+    500]``, rounded outwards so that rounding never narrows it (a percentile bootstrap's bounds
+    interpolate between order statistics: 407.925 says no more than 407)."""
+    if is_missing(lo) or is_missing(hi):
+        return f"[{MISSING}, {MISSING}]"
+    return f"[{math.floor(lo + 1e-9):d}, {math.ceil(hi - 1e-9):d}]"
+
+
+def fmt_score(*values: float) -> list[str]:
+    """Scores with the fewest significant digits (3 at least) that tell them apart:
+    ``39.8 vs 38.8``, ``312.4 vs 312.1``."""
+    for digits in range(3, 10):
+        texts = [format(v, f".{digits}g") for v in values]
+        if len(set(texts)) == len(set(values)):
+            return texts
+    return [format(v, "g") for v in values]
 
 
 def fmt_p(p: float) -> str:

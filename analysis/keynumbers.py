@@ -24,7 +24,7 @@ available episode, labelled as such.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -32,6 +32,7 @@ import pandas as pd
 from analysis.curves import curve_pairs, success_curves
 from analysis.load import CURVE
 from analysis.spec import HORIZON, curve_order, display_name
+from analysis.tables import agent_pairs
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,10 @@ class KeyNumber:
     value: float | None  # None when not reached or not available
     text: str  # what the table shows: the number, "not reached (...)", "n/a (...)"
     note: str  # n behind the value, or the value at the last available episode
+    runs: str = "0"  # the runs behind it (the paper's: 150 per curve), "25 vs 25" for a pair
+
+
+PAPER_RUNS = 150  # runs per curve behind the paper's numbers and Figure 2
 
 
 # --- small pure helpers ------------------------------------------------------------------------
@@ -131,29 +136,31 @@ def key_numbers(frame: pd.DataFrame) -> list[KeyNumber]:
         if claim.env not in by_env:
             continue
         if claim.key == "cartpole_medians_meet":
-            out.append(_meet(claim, by_env[claim.env]))
+            out += _meets(claim, by_env[claim.env])
             continue
         for agent, label in _pairs(by_env[claim.env]):
             key = (claim.env, agent, label)
             name = display_name(label)
-            paper = claim.paper.get(agent, "—") if label == agent else "—"
+            paper = claim.paper.get(agent, "—")  # the paper's, beside each variant of the agent
             if key not in runs_of:
                 out.append(KeyNumber(claim, name, paper, None, "no runs", ""))
-            elif claim.key == "acrobot_q75_1000":
-                out.append(_quantile_at(claim, name, paper, runs_of[key], episode=1000, q=0.75))
+                continue
+            if claim.key == "acrobot_q75_1000":
+                number = _quantile_at(claim, name, paper, runs_of[key], episode=1000, q=0.75)
             else:
                 fraction = 0.75 if claim.key == "acrobot_goal_75" else 0.25
-                out.append(_first_fraction(claim, name, paper, success_of[key], fraction))
+                number = _first_fraction(claim, name, paper, success_of[key], fraction)
+            out.append(replace(number, runs=str(runs_of[key]["seed"].nunique())))
     return out
 
 
+COLUMNS = ["claim", "curve", f"runs (paper: {PAPER_RUNS})", "paper", "ours", "note"]
+
+
 def key_numbers_table(frame: pd.DataFrame) -> pd.DataFrame:
-    """Key numbers as a frame: claim, curve, paper, ours, note."""
-    rows = [
-        {"claim": k.claim.text, "curve": k.curve, "paper": k.paper, "ours": k.text, "note": k.note}
-        for k in key_numbers(frame)
-    ]
-    return pd.DataFrame(rows, columns=["claim", "curve", "paper", "ours", "note"])
+    """Key numbers as a frame: claim, curve, runs, paper, ours, note."""
+    rows = [(k.claim.text, k.curve, k.runs, k.paper, k.text, k.note) for k in key_numbers(frame)]
+    return pd.DataFrame(rows, columns=COLUMNS)
 
 
 def _pairs(rows: pd.DataFrame) -> list[tuple[str, str]]:
@@ -198,15 +205,26 @@ def _quantile_at(
     return KeyNumber(claim, name, paper, value, f"{value:g}", over)
 
 
-def _meet(claim: Claim, rows: pd.DataFrame) -> KeyNumber:
-    name, paper = "NFAC vs CACLA", claim.paper["nfac vs cacla"]
-    medians = rows.groupby(["agent", "episode"])["best"].median().rename("median").reset_index()
-    labels = rows.groupby("agent")["label"].nunique()
-    if not {"nfac", "cacla"} <= set(labels.index):
-        return KeyNumber(claim, name, paper, None, "n/a (needs NFAC and CACLA runs)", "")
-    if labels["nfac"] > 1 or labels["cacla"] > 1:  # several variants: the pair is ambiguous
-        return KeyNumber(claim, name, paper, None, "n/a (several NFAC or CACLA labels)", "")
-    a, b = (medians[medians["agent"] == agent] for agent in ("nfac", "cacla"))
+def _meets(claim: Claim, rows: pd.DataFrame) -> list[KeyNumber]:
+    """The medians-meet number of each NFAC and CACLA pair (one per variant where both agents
+    have the same variants, :func:`analysis.tables.agent_pairs`)."""
+    paper = claim.paper["nfac vs cacla"]
+    pairs = agent_pairs(rows)
+    if not pairs:
+        return [
+            KeyNumber(claim, "NFAC vs CACLA", paper, None, "n/a (needs NFAC and CACLA runs)", "")
+        ]
+    medians = rows.groupby(CURVE + ["episode"])["best"].median().rename("median").reset_index()
+    out = []
+    for (_, la), (_, lb) in pairs:
+        name = f"{display_name(la)} vs {display_name(lb)}"
+        a, b = (medians[medians["label"] == label] for label in (la, lb))
+        runs = " vs ".join(str(rows.loc[rows["label"] == x, "seed"].nunique()) for x in (la, lb))
+        out.append(replace(_meet(claim, name, paper, a, b), runs=runs))
+    return out
+
+
+def _meet(claim: Claim, name: str, paper: str, a: pd.DataFrame, b: pd.DataFrame) -> KeyNumber:
     common = a.merge(b, on="episode")
     last = common.iloc[-1]
     episode = medians_meet(a, b)

@@ -73,20 +73,23 @@ class ResultsStore:
     manifests: tuple[Manifest, ...]
     tuning: tuple[Tuning, ...]
     coverage: tuple[Coverage, ...] = ()
+    variants: tuple[str, ...] = ()  # per file: the variant its path or manifest gives it
 
 
-Sources = PathLike | Iterable[PathLike] | Mapping[str, PathLike]
+# paths, (label or None, path) pairs, or a mapping {label: path}
+Sources = PathLike | Iterable[PathLike | tuple[str | None, PathLike]] | Mapping[str, PathLike]
 
 
 def load_store(paths: Sources) -> ResultsStore:
-    """Load results, manifests and tuning output from directories, Parquet files or globs; a
-    mapping ``{label: path}`` names each path's variant itself."""
+    """Load results, manifests and tuning output from directories, Parquet files or globs;
+    ``(label, path)`` pairs or a mapping ``{label: path}`` name each path's variant."""
     targets = _expand(paths)
     files, given = find_result_files(targets)
     parts = [_check_schema(_read_parquet(f), f) for f in files]
     homes = [_manifest_path(f) for f in files]
     manifests = {h: Manifest(h, _read_json(h)) for h in dict.fromkeys(homes) if h is not None}
-    for part, name in zip(parts, _variants(parts, homes, manifests, given), strict=True):
+    variants = _variants(parts, homes, manifests, given)
+    for part, name in zip(parts, variants, strict=True):
         if "variant" not in part.columns:
             part["variant"] = name
     return ResultsStore(
@@ -95,6 +98,7 @@ def load_store(paths: Sources) -> ResultsStore:
         manifests=tuple(manifests.values()),
         tuning=tuple(find_tuning(t for _, t in targets)),
         coverage=tuple(_coverage(parts, homes, manifests)),
+        variants=tuple(variants),
     )
 
 
@@ -131,7 +135,8 @@ def _expand(paths: Sources) -> list[tuple[str | None, Path]]:
     if isinstance(paths, Mapping):
         sources = [(str(label), path) for label, path in paths.items()]
     else:
-        sources = [(None, p) for p in ([paths] if isinstance(paths, str | os.PathLike) else paths)]
+        items = [paths] if isinstance(paths, str | os.PathLike) else list(paths)
+        sources = [item if isinstance(item, tuple) else (None, item) for item in items]
     out: list[tuple[str | None, Path]] = []
     for label, raw in sources:
         text = os.fspath(raw)
@@ -217,7 +222,9 @@ def _variants(
         if home is not None:
             runs[paths.index(home)] |= set(zip(part["agent"], part["env"], strict=True))
     data = [manifests[p].data for p in paths]
-    names = dict(zip(paths, distinguish([recorded_label(d) for d in data], data, runs), strict=True))
+    names = dict(
+        zip(paths, distinguish([recorded_label(d) for d in data], data, runs), strict=True)
+    )
     return [
         label if label is not None else names.get(home, "") if home is not None else ""
         for label, home in zip(given, homes, strict=True)

@@ -103,9 +103,9 @@ class Coverage:
     def finished(self) -> bool:
         return self.runs >= self.runs_expected
 
-    def text(self) -> str:
+    def text(self, where: str | None = None) -> str:
         """``campaign quick (runs/quick) is unfinished: 24 of 96 runs (25% of its
-        agent-episodes) are there; ...``"""
+        agent-episodes) are there; ...``; ``where``: the directory as the reader sees it."""
         share = self.episodes / self.episodes_expected if self.episodes_expected else 0.0
         running = (
             f"; {self.checkpoints} chunk(s) stopped mid-way or still running"
@@ -113,7 +113,7 @@ class Coverage:
             else ""
         )
         return (
-            f"campaign {self.name} ({self.path}) is unfinished: {self.runs} of "
+            f"campaign {self.name} ({where or self.path}) is unfinished: {self.runs} of "
             f"{self.runs_expected} runs ({share:.0%} of its agent-episodes) are there{running}; "
             "it is still running, or rerun its nfac-campaign command to finish it"
         )

@@ -22,14 +22,18 @@ from analysis.sections import (
     figure2_section,
     filmstrip_sections,
     health_section,
+    importances_shown,
     key_numbers_section,
     preset_section,
     provenance_section,
     statistics_section,
+    subtitle,
     success_section,
     tuning_sections,
+    unfinished_notes,
 )
-from analysis.tables import checkpoint_table, comparison_table, health_table
+from analysis.spec import worlds_in
+from analysis.tables import checkpoint_table, comparison_table, health_table, variant_table
 
 TITLE = "NFAC: Figure 2 and key numbers, recreated"
 
@@ -58,28 +62,40 @@ def build_report(
         "key_numbers": keynumbers.key_numbers_table(frame),
         "checkpoints": checkpoint_table(frame, n_resamples=n_resamples, seed=seed),
         "comparisons": comparison_table(frame),
+        "variant_comparisons": variant_table(frame),
         "run_health": health_table(frame),
     }
     (out_dir / "data").mkdir(exist_ok=True)
     for name, table in {"curves": curves, "success": success, **tables}.items():
         table.to_csv(out_dir / "data" / f"{name}.csv", index=False)
 
-    # what a reader came for first (numbers, figures, statistics); provenance last and short
+    # what ran, and what is missing, before any number; then what a reader came for (numbers,
+    # figures, statistics); provenance last and short
+    worlds = worlds_in(frame["env"])
     doc = [
+        *unfinished_notes(store, out_dir),
         key_numbers_section(tables["key_numbers"]),
-        figure2_section(fig2[0]),
-        success_section(succ[0]),
-        statistics_section(tables["checkpoints"], tables["comparisons"], n_resamples, seed),
+        figure2_section(fig2[0], worlds),
+        success_section(succ[0], worlds),
+        statistics_section(
+            tables["checkpoints"],
+            tables["comparisons"],
+            tables["variant_comparisons"],
+            n_resamples,
+            seed,
+            worlds,
+        ),
         preset_section(store),
-        health_section(tables["run_health"]),
-        data_section(store, tables["run_health"]),
+        health_section(tables["run_health"], worlds),
+        data_section(store, tables["run_health"], out_dir),
         *filmstrip_sections(copy_filmstrips(store, out_dir), out_dir),
         provenance_section(store, out_dir),
         *tuning_sections(copy_tuning_plots(store, out_dir), out_dir),
     ]
+    line = subtitle(store)
     html_path, md_path = out_dir / "report.html", out_dir / "report.md"
-    html_path.write_text(render_html(title, doc), encoding="utf-8")
-    md_path.write_text(render_markdown(title, doc, out_dir), encoding="utf-8")
+    html_path.write_text(render_html(title, doc, line), encoding="utf-8")
+    md_path.write_text(render_markdown(title, doc, out_dir, line), encoding="utf-8")
     return ReportFiles(html_path, md_path, fig2 + succ)
 
 
@@ -103,7 +119,13 @@ def copy_tuning_plots(store: ResultsStore, out_dir: Path) -> list[tuple[Tuning, 
     for i, tuning in enumerate(store.tuning):
         home = out_dir / ("tuning" if len(store.tuning) == 1 else f"tuning-{i + 1}")
         home.mkdir(exist_ok=True)
-        out.append((tuning, [_copy(plot, home / plot.name) for plot in tuning.plots]))
+        # importances from a handful of trials are not shown, so not copied either
+        plots = [
+            p
+            for p in tuning.plots
+            if importances_shown(tuning.summary) or "importance" not in p.stem
+        ]
+        out.append((tuning, [_copy(plot, home / plot.name) for plot in plots]))
     return out
 
 

@@ -48,14 +48,23 @@ ENVS: dict[str, EnvSpec] = {
     ),
 }
 
+
+def worlds_in(envs) -> list[EnvSpec]:
+    """The worlds among `envs` (names, e.g. a frame's ``env`` column), in the paper's order."""
+    present = set(envs)
+    return [spec for spec in ENVS.values() if spec.name in present]
+
+
 # Curves are ordered the same way in every figure and table.
 AGENT_ORDER = ("nfac", "cacla", "random")
 AGENT_NAMES = {"nfac": "NFAC", "cacla": "CACLA", "random": "Random"}
 
 
 def display_name(label: str) -> str:
-    """Curve name for humans: the paper's spelling for the three agents, the label otherwise."""
-    return AGENT_NAMES.get(label, label)
+    """Curve name for humans: the paper's spelling for the three agents, also before a variant
+    (``"nfac (tuned)"`` -> ``"NFAC (tuned)"``), the label otherwise."""
+    agent, sep, variant = label.partition(" (")
+    return f"{AGENT_NAMES.get(agent, agent)}{sep}{variant}" if agent in AGENT_NAMES else label
 
 
 def curve_order(labels: list[tuple[str, str]]) -> list[tuple[str, str]]:

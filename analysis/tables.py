@@ -70,38 +70,73 @@ def checkpoint_table(
     return _ordered(pd.DataFrame(rows))
 
 
-def comparison_table(frame: pd.DataFrame, a: str = "nfac", b: str = "cacla") -> pd.DataFrame:
-    """Agent `a` vs agent `b` at each checkpoint: Mann-Whitney U, Holm-adjusted p, A12.
+Pair = tuple[str, str]  # (agent, label): one curve
 
-    `a12_better` is the probability that a random `a` run beats a random `b` run (ties count
-    half), "beats" meaning fewer steps on Acrobot and more on Cartpole. The Holm family is every
-    test in the table.
+
+def agent_pairs(frame: pd.DataFrame, a: str = "nfac", b: str = "cacla") -> list[tuple[Pair, Pair]]:
+    """The curves of agent `a` against those of agent `b`: each variant against the same variant
+    of the other agent where both have it (tuned NFAC vs tuned CACLA), every pair otherwise."""
+    curves = frame[["agent", "label", "variant"]].drop_duplicates()
+    left = curves[curves["agent"] == a].sort_values("label").itertuples(index=False)
+    right = list(curves[curves["agent"] == b].sort_values("label").itertuples(index=False))
+    every = [
+        ((x.agent, x.label), (y.agent, y.label), x.variant == y.variant)
+        for x in left
+        for y in right
+    ]
+    same = [(x, y) for x, y, matched in every if matched]
+    return same if same else [(x, y) for x, y, _ in every]
+
+
+def variant_pairs(frame: pd.DataFrame) -> list[tuple[Pair, Pair]]:
+    """Every pair of variants of one agent, in the figures' order."""
+    order = curve_pairs(frame)
+    return [(x, y) for i, x in enumerate(order) for y in order[i + 1 :] if x[0] == y[0]]
+
+
+def comparison_table(frame: pd.DataFrame, a: str = "nfac", b: str = "cacla") -> pd.DataFrame:
+    """Agent `a` vs agent `b` at each checkpoint (:func:`agent_pairs`): Mann-Whitney U,
+    Holm-adjusted p, A12 (:func:`pair_tests`)."""
+    return pair_tests(frame, lambda runs: agent_pairs(runs, a, b))
+
+
+def variant_table(frame: pd.DataFrame) -> pd.DataFrame:
+    """Each pair of variants of one agent at each checkpoint (:func:`variant_pairs`); empty when
+    no agent has several."""
+    return pair_tests(frame, variant_pairs)
+
+
+def pair_tests(frame: pd.DataFrame, pairs) -> pd.DataFrame:
+    """Curve vs curve at each checkpoint, for the ``pairs(runs)`` of each world and checkpoint:
+    Mann-Whitney U, Holm-adjusted p, A12.
+
+    `a12_better` is the probability that a random run of curve `a` beats a random run of `b`
+    (ties count half), "beats" meaning fewer steps on Acrobot and more on Cartpole. The Holm
+    family is every test in the table.
     """
     at = _at_checkpoints(frame)
     rows = []
     for (env, episode), runs in at.groupby(["env", "episode"], sort=True):
-        labels = runs[["agent", "label"]].drop_duplicates()
-        for la in sorted(labels.loc[labels["agent"] == a, "label"]):
-            for lb in sorted(labels.loc[labels["agent"] == b, "label"]):
-                x = curve_rows(runs, a, la)["best"].to_numpy()
-                y = curve_rows(runs, b, lb)["best"].to_numpy()
-                u, p = mann_whitney(x, y)
-                better = a12(y, x) if ENVS[env].lower_is_better else a12(x, y)
-                rows.append(
-                    {
-                        "env": env,
-                        "episode": episode,
-                        "a": la,
-                        "b": lb,
-                        "n_a": x.size,
-                        "n_b": y.size,
-                        "median_a": float(np.median(x)),
-                        "median_b": float(np.median(y)),
-                        "U": u,
-                        "p": p,
-                        "a12_better": better,
-                    }
-                )
+        for (agent_a, la), (agent_b, lb) in pairs(runs):
+            x = curve_rows(runs, agent_a, la)["best"].to_numpy()
+            y = curve_rows(runs, agent_b, lb)["best"].to_numpy()
+            u, p = mann_whitney(x, y)
+            better = a12(y, x) if ENVS[env].lower_is_better else a12(x, y)
+            rows.append(
+                {
+                    "env": env,
+                    "episode": episode,
+                    "a": la,
+                    "b": lb,
+                    "n_a": x.size,
+                    "n_b": y.size,
+                    "median_a": float(np.median(x)),
+                    "median_b": float(np.median(y)),
+                    "U": u,
+                    "p": p,
+                    "a12_better": better,
+                }
+            )
     columns = ["env", "episode", "a", "b", "n_a", "n_b", "median_a", "median_b", "U", "p"]
     table = pd.DataFrame(rows, columns=[*columns, "a12_better"])
     table.insert(len(columns), "p_holm", holm(table["p"].to_numpy()))

@@ -9,9 +9,9 @@ import logging
 import os
 import time
 from collections.abc import Iterator
-from shlex import quote
 from datetime import UTC, datetime
 from pathlib import Path
+from shlex import quote
 
 import joblib
 
@@ -97,7 +97,10 @@ def run_campaign(
     else:
         # quoted: a sweep point's directory may hold characters a shell would expand
         log.info(
-            "campaign %s complete in %.1f min: nfac-report %s", campaign.name, minutes, quote(str(out))
+            "campaign %s complete in %.1f min: nfac-report %s",
+            campaign.name,
+            minutes,
+            quote(str(out)),
         )
     return failures
 

@@ -45,9 +45,7 @@ def swept_keys_only(args: list[str], config_name: str) -> list[str]:
     if any(o.key_or_group == EXCLUDE for o in overrides):
         return []
     fixed = [
-        o.key_or_group
-        for o in overrides
-        if not o.is_sweep_override() and not o.is_hydra_override()
+        o.key_or_group for o in overrides if not o.is_sweep_override() and not o.is_hydra_override()
     ]
     conf = OmegaConf.load(resources.files("conf").joinpath(f"{config_name}.yaml"))
     keys = [*OmegaConf.select(conf, EXCLUDE, default=[]), *dict.fromkeys(fixed)]
