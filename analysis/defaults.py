@@ -65,7 +65,7 @@ def _tuned(record: Any) -> tuple[dict[str, Any] | None, str]:
     try:
         if hashlib.sha256(path.read_bytes()).hexdigest() != record.get("sha256"):
             return None, f"{label} (changed since the run)"
-        settings, _ = read_tuned(path)
+        settings = read_tuned(path).settings
     except (OSError, ConfigError):
         return None, f"{label} (not readable here)"
     return settings, label

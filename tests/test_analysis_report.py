@@ -103,9 +103,9 @@ def test_markdown_twin_references_pngs_beside_it(report: Path) -> None:
     assert links == ["figure2.png", "success_rate.png", "tuning/history.png"]
     assert all((report / link).is_file() for link in links)
     assert (report / "figure2.svg").is_file()
-    assert "| claim | curve | paper | ours | note |" in markdown
+    assert "| claim | curve | runs (paper: 150) | paper | ours | note |" in markdown
     # Acrobot NFAC: 3 of 4 runs at the goal by episode 30; the data stops short of episode 1000.
-    assert "| NFAC | 151 | 30 |" in markdown
+    assert "| NFAC | 4 | 151 | 30 |" in markdown
     assert "n/a (data ends at episode 120)" in markdown
 
 

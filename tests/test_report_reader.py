@@ -53,8 +53,8 @@ def test_success_panels_have_their_own_titles():
     fig = draw_success(success_curves(frames()))
     titles = [ax.get_title() for ax in fig.axes[:2]]
     assert titles == [
-        "Acrobot: runs that reached the goal (higher is better)",
-        "Cartpole: runs that held the pole 500 steps (higher is better)",
+        "Acrobot: runs that reached the goal so far (higher is better)",
+        "Cartpole: runs that held the pole 500 steps so far (higher is better)",
     ]
     assert "lower is better" not in " ".join(titles)
     assert [t.get_text() for t in fig.axes[0].texts] == ["NFAC, CACLA and Random all at 0%"]

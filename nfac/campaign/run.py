@@ -11,6 +11,7 @@ import time
 from collections.abc import Iterator
 from datetime import UTC, datetime
 from pathlib import Path
+from shlex import quote
 
 import joblib
 
@@ -94,7 +95,13 @@ def run_campaign(
     if failures:
         log.error("%d of %d chunks failed; rerun to retry them", len(failures), len(chunks))
     else:
-        log.info("campaign %s complete in %.1f min: nfac-report %s", campaign.name, minutes, out)
+        # quoted: a sweep point's directory may hold characters a shell would expand
+        log.info(
+            "campaign %s complete in %.1f min: nfac-report %s",
+            campaign.name,
+            minutes,
+            quote(str(out)),
+        )
     return failures
 
 
