@@ -20,6 +20,9 @@ workers: null  # loky processes or LocalCluster workers; null = one per core
 dask:
   scheduler_address: null  # e.g. tcp://10.0.0.1:8786; null = start a LocalCluster on loopback
 progress: true  # the overall bar (runs, agent-episodes/s, ETA)
+estimate: false  # true: print the campaign's projected cost, measured on a sample, and exit
+estimate_budget: 60  # CPU-seconds of that sample (also run, and logged, when a campaign starts;
+                     # 0: not when it starts)
 
 hydra:
   searchpath:
@@ -29,6 +32,7 @@ hydra:
     config:
       override_dirname:  # settings that do not change the results do not name a sweep point
         exclude_keys: [workers, backend, progress, checkpoint_every, dask.scheduler_address]
+        # under -m, nfac-campaign names a point by the swept keys only (nfac.cli.campaign)
   run:
     dir: ${out}  # Hydra's record (.hydra/) and the log (nfac-campaign.log) beside the results
   sweep:  # nfac-campaign -m campaign.seeds=8,16: one campaign directory per point, unless out=
@@ -44,6 +48,9 @@ hydra:
         nfac-campaign backend=dask dask.scheduler_address=tcp://head:8786
         nfac-campaign campaign.seeds=30 campaign.worlds=[cartpole] out=runs/mine
         nfac-campaign -m campaign.seeds=8,16       a sweep: one campaign directory per point
+        nfac-campaign campaign=figure2 estimate=true   its cost, from a measured sample
+        nfac-campaign campaign.overrides.cacla-cartpole.tuned=FILE   a run's tuned file
+        nfac-campaign out=runs/mine                resume runs/mine as it was defined
 
       Campaigns (campaign=NAME): figure2, quick, defined in sweeps/campaign/NAME.yaml.
       Rerun the same command to resume; a campaign grows by more seeds (campaign.seeds=16 after

@@ -121,7 +121,7 @@ def test_definition_composes_defaults_and_overrides():
             "agents": ["nfac", "cacla"],
             "worlds": ["acrobot", "cartpole"],
             "episodes": {"acrobot": 5, "cartpole": 7},
-            "overrides": {"nfac": {"agent": {"critic_epochs": 9}}, "nfac-acrobot": {"seed": 4}},
+            "overrides": {"nfac": {"agent": {"critic_epochs": 9}}},
             "chunk_size": 2,
         }
     )
@@ -131,7 +131,6 @@ def test_definition_composes_defaults_and_overrides():
     assert runs["cacla-acrobot"]["agent"]["epsilon"] == 0.1  # CaclaConfig's default
     assert runs["nfac-cartpole"]["agent"]["critic_epochs"] == 9
     assert runs["nfac-cartpole"]["episodes"] == 7 and runs["nfac-cartpole"]["population"] == 3
-    # the definition's seed and episodes win over any override of them
     assert runs["nfac-acrobot"]["seed"] == 0 and runs["nfac-acrobot"]["episodes"] == 5
     # the shipped definitions compose
     with initialize_config_module("conf", version_base="1.3"):
@@ -152,6 +151,10 @@ def test_definition_composes_defaults_and_overrides():
         ({"overrides": {"cacla": {"agent": {"gamma": 2}}}}, "run cacla-acrobot: invalid agent"),
         ({"overrides": {"cacla": {"agent": {"alpha": 2}}}}, "unknown setting agent.alpha"),
         ({"population": 3}, "unknown campaign setting population"),
+        # the definition sets seeds and episodes: an override of them would be dropped
+        ({"overrides": {"cacla-acrobot": {"seed": 4}}}, "campaign.overrides.cacla-acrobot.seed"),
+        ({"overrides": {"cacla-acrobt": {}}}, "must be one of nfac, cacla, random, nfac-acrobot"),
+        ({"overrides": {"cacla": 3}}, "invalid campaign.overrides.cacla=3: must be a mapping"),
     ],
 )
 def test_bad_definitions_are_one_line_errors(change, message):

@@ -138,3 +138,83 @@ def test_env_checker_passes_with_rendering(gl, env_id):
     from gymnasium.utils.env_checker import check_env
 
     check_env(gym.make(env_id, render_mode="rgb_array", width=64, height=48).unwrapped)
+
+
+def test_nfac_video_checks_its_output_before_rendering(trained, monkeypatch, capsys):
+    """A read-only output (/proc refuses new files even to root) is refused in one line before
+    the episode is rendered, not with a traceback after it."""
+    import nfac.cli.video as video
+
+    _, run_dir = trained
+
+    def render(*args):
+        raise AssertionError("rendered although the output cannot be written")
+
+    monkeypatch.setattr(video, "play", render)
+    with pytest.raises(SystemExit) as exit_:
+        nfac_video([str(run_dir), "-o", "/proc/nfac-video/v.gif"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exit_.value.code == 2 and len(err) == 1, err
+    assert err[0].startswith("nfac-video: error: ") and "cannot write in /proc" in err[0]
+    assert "choose another -o" in err[0]
+
+
+@pytest.fixture(scope="module")
+def campaign_dir(tmp_path_factory):
+    """A tiny campaign of CACLA and random on Cartpole, CACLA's seeds in two chunks."""
+    from nfac.campaign import Campaign, run_campaign
+    from nfac.config import from_dict
+
+    runs = [compose_train(["env=cartpole", "agent=cacla", "population=3", "episodes=3"])[1]]
+    runs.append(compose_train(["env=cartpole", "agent=random", "population=3", "episodes=3"])[1])
+    campaign = Campaign.of("v", [from_dict(r) for r in runs], chunk_size=2)
+    out = tmp_path_factory.mktemp("campaign")
+    assert run_campaign(campaign, out, backend_name="sequential", progress=False) == []
+    return out
+
+
+def test_a_campaign_keeps_each_chunks_final_actors(campaign_dir):
+    chunks = campaign_dir / "chunks"
+    assert sorted(p.name for p in chunks.glob(f"*.{FILE}")) == [
+        f"cacla-cartpole-000-001.{FILE}",
+        f"cacla-cartpole-002-002.{FILE}",
+    ]  # the random agent has none
+    # the actors are the ones the same seeds reach in one uninterrupted population
+    cfg, _ = compose_train(["env=cartpole", "agent=cacla", "population=3", "episodes=3"])
+    run = PopulationRun(cfg)
+    run.run()
+    theta = run.agent.theta_actor.detach().numpy()
+    for name, rows in (
+        (f"cacla-cartpole-000-001.{FILE}", [0, 1]),
+        (f"cacla-cartpole-002-002.{FILE}", [2]),
+    ):
+        part = load(chunks / name)
+        np.testing.assert_array_equal(part.seeds, rows)
+        np.testing.assert_array_equal(part.theta, theta[rows])
+
+
+def test_nfac_video_plays_a_campaigns_run(gl, campaign_dir, tmp_path, capsys):
+    strip = tmp_path / "strip.png"
+    args = ["run=cacla-cartpole", "-o", str(strip), "--size", "80x60", "--frames", "2"]
+    nfac_video([str(campaign_dir), *args])
+    assert "cacla on cartpole, seed" in capsys.readouterr().out
+    with Image.open(strip) as im:
+        assert im.size == (2 * 80 + 4, 60)
+    nfac_video([str(campaign_dir), "--seed", "2", *args])  # a seed of the second chunk
+    assert "seed 2:" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "pick,message",
+    [
+        ("run=random-cartpole", "no policy of run random-cartpole"),
+        ("run=nfac-acrobot", "nfac-acrobot is not one of them"),
+        ("cacla-cartpole", "give run=<agent>-<world>"),
+    ],
+)
+def test_nfac_video_on_a_campaign_names_its_runs(campaign_dir, tmp_path, capsys, pick, message):
+    with pytest.raises(SystemExit) as exit_:
+        nfac_video([str(campaign_dir), pick, "-o", str(tmp_path / "x.gif")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exit_.value.code == 2 and len(err) == 1 and message in err[0], err
+    assert not (tmp_path / "x.gif").exists()

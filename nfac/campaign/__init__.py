@@ -17,12 +17,15 @@ Each module imports only those above it:
 - :mod:`nfac.campaign.directory`: the directory's lock, checks, resume, growth and provenance;
   a changed config explained in the user's terms
 - :mod:`nfac.campaign.backends`: loky, Dask, Ray or this process
+- :mod:`nfac.campaign.estimate`: the chunks' order, and their cost projected from a measured
+  sample (``nfac.cost``)
 - :mod:`nfac.campaign.run`: ``run_campaign``: schedule, execute, log, failures, the bar
 """
 
 from nfac.campaign.backends import BACKENDS, backend, check_runner
 from nfac.campaign.directory import check_directory, claimed, explain, growth, prepare
-from nfac.campaign.run import COST, run_campaign
+from nfac.campaign.estimate import COST, Projection, estimate
+from nfac.campaign.run import run_campaign
 from nfac.campaign.spec import Campaign, CampaignError, compose_run, define
 from nfac.campaign.worker import (
     Chunk,
@@ -42,11 +45,13 @@ __all__ = [
     "Chunk",
     "ChunkFiles",
     "ChunkResult",
+    "Projection",
     "backend",
     "check_directory",
     "check_runner",
     "chunk_problem",
     "claimed",
+    "estimate",
     "compose_run",
     "define",
     "explain",

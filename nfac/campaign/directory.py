@@ -21,6 +21,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, NoReturn
 
+import envs
 from nfac import checks
 from nfac.campaign.spec import Campaign, CampaignError
 from nfac.store.results import config_hash, differences, manifest, provenance, write_json
@@ -67,6 +68,7 @@ def check_directory(out: Path, campaign: Campaign, fresh: bool) -> dict[str, Any
         old = old if isinstance(old, dict) else {}
         if record.get("config_hash") != config_hash(config) and growth(old, config) is None:
             _refuse(out, old, config)  # more seeds is growth (prepare records it)
+        _check_worlds(out, record, campaign)
         return record
     if list((out / "chunks").glob("*.parquet")):
         raise CampaignError(
@@ -74,6 +76,19 @@ def check_directory(out: Path, campaign: Campaign, fresh: bool) -> dict[str, Any
             "pass fresh=true to start again, or choose another out="
         )
     return None
+
+
+def _check_worlds(out: Path, record: dict[str, Any], campaign: Campaign) -> None:
+    """Refuse to resume on a world whose MJCF changed since the campaign started: the config
+    hash does not cover the file, and the resumed chunks would train on another world."""
+    was, now = record.get("mjcf_hashes") or {}, envs.mjcf_hashes()
+    worlds = sorted({run["env"]["name"] for run in campaign.runs.values()})
+    for world in worlds:
+        if world in was and was[world] != now.get(world):
+            raise CampaignError(
+                f"the {world} world's MJCF ({envs.mjcf_path(world)}) changed since the campaign in "
+                f"{out} started: restore the file to resume, or {REFUSED}"
+            )
 
 
 def _refuse(out: Path, old: dict, config: dict) -> NoReturn:
@@ -105,6 +120,8 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
         record = manifest(campaign.config(), campaign.seeds())
     # The manifest keeps the first session's provenance; every session is listed under it.
     record["sessions"] = [*record.get("sessions", []), session]
+    if "overrides" in session:  # the command line that defines it now (nfac-campaign out=<dir>)
+        record["overrides"] = session["overrides"]
     write_json(record, path)
     return campaign
 
@@ -133,7 +150,7 @@ def _grow(out: Path, record: dict[str, Any], campaign: Campaign, session: dict) 
 def _warn_provenance(old: dict[str, Any]) -> None:
     """Results can differ across versions and CPUs (MuJoCo): say so when resuming elsewhere."""
     now = provenance()
-    for key in ("versions", "git_commit", "mjcf_hashes"):
+    for key in ("versions", "git_commit"):  # a changed MJCF is refused (_check_worlds)
         if old.get(key) != now[key]:
             log.warning("resuming with different %s than the campaign started with", key)
     if old.get("cpu", {}).get("flags") != now["cpu"].get("flags"):

@@ -16,24 +16,13 @@ import joblib
 
 from nfac.campaign.backends import backend, check_runner
 from nfac.campaign.directory import claimed, prepare
+from nfac.campaign.estimate import estimate, order, workers_of
 from nfac.campaign.spec import Campaign, CampaignError
 from nfac.campaign.worker import Chunk, ChunkResult, chunk_problem, paths, run_chunk, seed_text
 from nfac.progress import PolledBar
 from nfac.store.results import provenance, write_text
 
 log = logging.getLogger("nfac.campaign")
-
-# Rough relative cost of an agent-episode (benchmarks/bench_campaign.py, early episodes), to start
-# the expensive chunks first so that the cheap ones fill the gaps at the end. NFAC's Rprop fits on
-# Cartpole's large values dominate; Acrobot's episodes are 500 steps from the start.
-COST = {
-    "nfac-cartpole": 50.0,
-    "nfac-acrobot": 8.0,
-    "cacla-acrobot": 8.0,
-    "cacla-cartpole": 2.0,
-    "random-acrobot": 1.5,
-    "random-cartpole": 0.5,
-}
 
 
 def run_campaign(
@@ -46,8 +35,15 @@ def run_campaign(
     checkpoint_every: int = 50,
     fresh: bool = False,
     progress: bool = True,
+    estimate_budget: float = 0.0,
+    overrides: list[str] | None = None,
 ) -> list[ChunkResult]:
-    """Run (or resume) the campaign in ``out``; returns the failed chunks (empty if none)."""
+    """Run (or resume) the campaign in ``out``; returns the failed chunks (empty if none).
+
+    ``estimate_budget`` > 0: first project the chunks' cost from a sample of that many
+    CPU-seconds (``nfac.campaign.estimate``) and log it. ``overrides``: the command line that
+    defined the campaign, recorded in the manifest (``nfac-campaign out=<dir>`` resumes with
+    it)."""
     check_runner(backend_name, workers, checkpoint_every)  # before touching the directory
     if any(run["agent"]["name"] == "nfac" for run in campaign.runs.values()):
         # the fit kernel compiled once here, into numba's on-disk cache, so that local workers
@@ -63,6 +59,8 @@ def run_campaign(
             "backend": where,
             **{k: provenance()[k] for k in ("git_commit", "hostname")},
         }
+        if overrides is not None:
+            session["overrides"] = list(overrides)
         campaign = prepare(out, campaign, fresh, session)
         chunks = campaign.chunks()
         todo = _todo(out, chunks)
@@ -83,7 +81,10 @@ def run_campaign(
             where,
             out,
         )
-        todo.sort(key=lambda c: -COST.get(c.run, 1.0) * c.agent_episodes)
+        if estimate_budget > 0 and todo:
+            projection = estimate(todo, workers_of(backend_name, workers), estimate_budget)
+            log.info("campaign %s: %s", campaign.name, projection.line())
+        todo = order(todo)
         tally = _Tally(out, chunks, todo)
         total = sum(c.agent_episodes for c in chunks)
         # a bar on a terminal; piped or under SLURM, a plain log line a minute (nfac.progress)

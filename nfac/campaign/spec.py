@@ -42,6 +42,7 @@ class CampaignSpec:
 
 
 SETTINGS = tuple(f.name for f in dataclasses.fields(CampaignSpec))
+OVERRIDE_KEYS = ("agent", "env", "tuned")  # what campaign.overrides.<agent>[-<world>] can set
 
 
 class CampaignError(ConfigError):
@@ -129,10 +130,19 @@ def define(spec: dict[str, Any]) -> Campaign:
         _check(world in WORLDS, "campaign.worlds", world, f"one of {', '.join(WORLDS)}")
         n = episodes.get(world)
         _check(is_int(n) and n >= 1, f"campaign.episodes.{world}", n, "an integer >= 1")
-    # keys for agents or worlds left out of this campaign are fine (e.g. campaign.agents=[nfac])
-    keys = {*AGENTS, *(f"{a}-{w}" for a in AGENTS for w in WORLDS)}
-    for key in overrides:
-        _check(key in keys, "campaign.overrides key", key, "an agent or <agent>-<world>")
+    # keys for agents or worlds left out of this campaign are fine (e.g. campaign.agents=[nfac]);
+    # nfac-campaign refuses those its command line gives (nfac.cli.campaign)
+    keys = [*AGENTS, *(f"{a}-{w}" for a in AGENTS for w in WORLDS)]
+    for key, entry in overrides.items():
+        _check(key in keys, "campaign.overrides key", key, f"one of {', '.join(keys)}")
+        shape = f"a mapping of {', '.join(OVERRIDE_KEYS)}"
+        _check(isinstance(entry, Mapping | None), f"campaign.overrides.{key}", entry, shape)
+        extra = sorted(set(entry or {}) - set(OVERRIDE_KEYS))
+        if extra:
+            raise CampaignError(
+                f"unknown setting campaign.overrides.{key}.{extra[0]}; known: "
+                f"{', '.join(OVERRIDE_KEYS)} (the campaign sets seeds and episodes for every run)"
+            )
 
     configs, tuned = [], {}
     for agent in agents:

@@ -4,8 +4,9 @@ A job is self-contained so that any joblib backend can run it (loky processes th
 Dask workers on other machines): it builds its ``PopulationRun`` from the chunk's own config and
 seeds (every RNG stream comes from the seeds, none from global state), checkpoints the run
 every ``checkpoint_every`` episodes (``nfac.store.checkpoint``: arrays and JSON, never a pickle),
-writes the chunk's Parquet with its config hash and seeds in the file's metadata, and only then
-drops the checkpoint. Files go straight to the campaign directory, which the workers must share.
+writes its seeds' final actors (``nfac.store.policy``, for ``nfac-video``), then the chunk's
+Parquet with its config hash and seeds in the file's metadata, and only then drops the
+checkpoint. Files go straight to the campaign directory, which the workers must share.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import pyarrow.parquet as pq
 from nfac.config import from_dict
 from nfac.engine.population import PopulationRun
 from nfac.engine.threads import limit_threads
-from nfac.store import checkpoint
+from nfac.store import checkpoint, policy
 from nfac.store.results import atomic_write, config_hash, write_json
 
 META = b"nfac.chunk"  # the Parquet metadata key of a chunk's config hash and seeds
@@ -81,6 +82,8 @@ class ChunkFiles(NamedTuple):
     results: Path  # chunks/<name>.parquet: the chunk is done once this exists
     checkpoint: Path  # checkpoints/<name>.npz, while it runs
     progress: Path  # checkpoints/<name>.progress.json: its agent-episodes, for the parent's bar
+    policy: Path  # chunks/<name>.policy.npz: its seeds' final actors (none for random), written
+    # before the results, so that a finished chunk has them (nfac-video <campaign dir>)
 
 
 def paths(root: Path, name: str) -> ChunkFiles:
@@ -89,6 +92,7 @@ def paths(root: Path, name: str) -> ChunkFiles:
         root / "chunks" / f"{name}.parquet",
         root / "checkpoints" / f"{name}.npz",
         root / "checkpoints" / f"{name}.progress.json",
+        root / "chunks" / f"{name}.{policy.FILE}",
     )
 
 
@@ -119,6 +123,9 @@ def run_chunk(
                 if _orphaned(parent):  # the campaign was killed: a rerun resumes from here
                     os._exit(1)
         df = run.frame()
+        actors = policy.arrays(run.agent, run.cfg, run.seeds)
+        if actors is not None:
+            atomic_write(files.policy, lambda tmp: policy.write(tmp, actors))
         write_chunk(df, files.results, chunk)
         files.checkpoint.unlink(missing_ok=True)
         files.progress.unlink(missing_ok=True)

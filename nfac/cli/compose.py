@@ -15,9 +15,15 @@ from hydra import initialize_config_module
 from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from omegaconf import MISSING, OmegaConf
-from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
+from omegaconf import MISSING, DictConfig, OmegaConf
+from omegaconf.errors import (
+    ConfigAttributeError,
+    ConfigKeyError,
+    ConfigTypeError,
+    OmegaConfBaseException,
+)
 
+from nfac.campaign.spec import CampaignSpec
 from nfac.config import AGENT_CONFIGS, ConfigError, EnvConfig, TrainConfig, describe
 from nfac.tuned import apply_tuned
 
@@ -47,12 +53,12 @@ class DaskSettings:
 
 @dataclass
 class CampaignCommand:
-    """``conf/campaign.yaml``: the definition (``sweeps/campaign/<name>.yaml``, shaped as
-    ``nfac.campaign.spec.CampaignSpec``) and how to run it. The definition stays untyped here:
-    a typed node refuses deletions (``~campaign.overrides``), and ``nfac.campaign.define``
-    checks every key and value of it before anything runs; ``check_runner`` checks the rest."""
+    """``conf/campaign.yaml``: the definition (``sweeps/campaign/<name>.yaml``), typed by
+    ``nfac.campaign.spec.CampaignSpec``, and how to run it. ``campaign.overrides`` is open (see
+    ``register_schemas``); ``nfac.campaign.define`` checks its keys and values against the runs
+    and the agents' settings before anything runs, and ``check_runner`` checks the rest."""
 
-    campaign: Any = MISSING
+    campaign: CampaignSpec = dataclasses.field(default_factory=CampaignSpec)
     preset: str | None = None
     out: str = MISSING
     checkpoint_every: int = MISSING
@@ -61,6 +67,8 @@ class CampaignCommand:
     workers: int | None = None
     dask: DaskSettings = dataclasses.field(default_factory=DaskSettings)
     progress: bool = MISSING
+    estimate: bool = MISSING
+    estimate_budget: float = MISSING
 
 
 def register_schemas() -> None:
@@ -76,12 +84,24 @@ def register_schemas() -> None:
     store.store(group="env", name="schema", node=EnvConfig)
     train = command_schema("TrainCommand", TrainConfig, tuned=str | None)
     store.store(name="train_schema", node=train)
-    store.store(name="campaign_schema", node=CampaignCommand)
+    store.store(name="campaign_schema", node=campaign_schema())
     # a run's settings and the study's, its space named by a string
     tune = command_schema(
         "TuneCommand", TrainConfig, TuneConfig, skip=("train", "space", "fixed"), space=str
     )
     store.store(name="tune_schema", node=tune)
+
+
+def campaign_schema() -> DictConfig:
+    """``CampaignCommand`` as a node whose ``campaign.overrides`` takes any key without ``+``
+    (``campaign.overrides.cacla-cartpole.tuned=<file>``, ``campaign.overrides.nfac.agent.
+    actor_epochs=300``): the keys it can hold are the runs and the agents' settings, which
+    only ``define`` knows (it refuses the rest, listing the real ones). The open flag survives
+    Hydra's merges; Hydra closes every other node."""
+    node = OmegaConf.structured(CampaignCommand)
+    node.campaign.overrides = {}
+    node.campaign.overrides._set_flag("struct", False)
+    return node
 
 
 def schema_error(e: BaseException) -> ConfigError | None:
@@ -94,8 +114,18 @@ def schema_error(e: BaseException) -> ConfigError | None:
         return None
     cls = e.object_type if dataclasses.is_dataclass(e.object_type) else None
     key = e.full_key.rsplit(".", 1)[-1]
+    if isinstance(e, ConfigTypeError) and "deletion" in str(e):
+        return ConfigError(
+            f"{e.full_key} cannot be deleted (~{e.full_key}): set it instead "
+            f"({e.full_key}=null clears it)"
+        )
     if isinstance(e, ConfigAttributeError | ConfigKeyError):
-        known = ", ".join(sorted(f.name for f in dataclasses.fields(cls))) if cls else "?"
+        if cls:
+            names = [f.name for f in dataclasses.fields(cls)]
+        else:  # a plain mapping (campaign.episodes): the keys it holds
+            parent = getattr(e, "parent_node", None)
+            names = [str(k) for k in parent] if isinstance(parent, DictConfig) else []
+        known = ", ".join(sorted(names)) or "none"
         return ConfigError(f"unknown setting {e.full_key}; known: {known}")
     hint = typing.get_type_hints(cls).get(key) if cls else None
     kind = describe(hint) if hint is not None else "another value"

@@ -14,17 +14,16 @@ from omegaconf import DictConfig, OmegaConf
 from nfac import checks
 from nfac.cli import completion
 from nfac.cli.compose import agent_overrides
-from nfac.cli.errors import user_errors
+from nfac.cli.errors import failed, user_errors
 from nfac.cli.preflight import preflight
 from nfac.config import ConfigError, TrainConfig, as_plain, compose_plain, from_dict
 from nfac.engine.population import PopulationRun
 from nfac.progress import Progress
 from nfac.store import policy
-from nfac.store.results import manifest, write_json, write_parquet
+from nfac.store.results import MANIFEST, RunNotWritten, complete_run, json_text, manifest, write_run
 from nfac.tuned import apply_tuned
 
 PROG = "nfac-train"
-RESULTS = ("results.parquet", "manifest.json")
 NOTHING_KEPT = "nothing was written"
 
 log = logging.getLogger("nfac.train")
@@ -59,9 +58,15 @@ def run_population(cfg: TrainConfig, out: Path, plain: dict, tuned: dict | None 
 
     with bar:
         df = run.run(progress)
-    write_parquet(df, out / "results.parquet")
-    write_json({**manifest(plain, cfg.seeds), "tuned": tuned}, out / "manifest.json")
-    policy.save(out / policy.FILE, run.agent, cfg, run.seeds)  # for nfac-video
+    record = {**manifest(plain, cfg.seeds), "tuned": tuned}
+    files = {
+        "results.parquet": lambda tmp: df.to_parquet(tmp, index=False),
+        MANIFEST: lambda tmp: Path(tmp).write_text(json_text(record)),
+    }
+    actors = policy.arrays(run.agent, cfg, run.seeds)  # for nfac-video
+    if actors is not None:
+        files[policy.FILE] = lambda tmp: policy.write(tmp, actors)
+    write_run(out, files)  # the manifest last: a run without one is no run
     last = df[df.episode == df.groupby("seed").episode.transform("max")]
     q = np.percentile(last.best, [25, 50, 75])
     log.info(  # logged, so that the run's own log file (nfac-train.log) holds it
@@ -71,8 +76,10 @@ def run_population(cfg: TrainConfig, out: Path, plain: dict, tuned: dict | None 
     )
 
 
-def _refuse_used(run_dir: Path) -> None:
-    if any((run_dir / name).exists() for name in RESULTS):  # never replace another run's results
+def _refuse_used(run_dir: Path | None) -> None:
+    """Never replace another run's results. Results without a manifest are no run (the writer
+    puts the manifest last): what a failed write left, which a rerun replaces."""
+    if run_dir is not None and complete_run(run_dir):
         raise ConfigError(f"{run_dir} holds another run's results: choose another hydra.run.dir")
 
 
@@ -85,7 +92,11 @@ def _train(cfg: DictConfig) -> None:
         train_cfg, plain, tuned = check_train(
             OmegaConf.to_container(cfg, resolve=True), list(HydraConfig.get().overrides.task)
         )
-        run_population(train_cfg, out, plain, tuned)
+        try:
+            run_population(train_cfg, out, plain, tuned)
+        except RunNotWritten as e:  # a full disk: the training is lost, nothing half written
+            _discard(out)
+            failed(PROG, f"{e}: free space (or choose another hydra.run.dir) and run again")
 
 
 def _discard(out: Path) -> None:
@@ -95,7 +106,7 @@ def _discard(out: Path) -> None:
         shutil.rmtree(out, ignore_errors=True)
 
 
-def _check_new_run(plain: dict, args: list[str], run_dir: Path) -> None:
+def _check_new_run(plain: dict, args: list[str], run_dir: Path | None) -> None:
     _refuse_used(run_dir)
     check_train(plain, args)
 

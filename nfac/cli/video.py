@@ -1,7 +1,8 @@
 """``nfac-video``: a GIF, MP4 or filmstrip of a trained policy playing one episode.
 
-The policy is a run directory's ``policy.npz`` (written by ``nfac-train``); the episode is the
-greedy actor (no exploration) in the Gymnasium env, reset with the seed's number, drawn by
+The policy is a run directory's ``policy.npz`` (written by ``nfac-train``), or one run of a
+campaign directory (``run=<agent>-<world>``: its chunks' ``chunks/*.policy.npz``); the episode is
+the greedy actor (no exploration) in the Gymnasium env, reset with the seed's number, drawn by
 Gymnasium's MuJoCo renderer. Without a display, rendering defaults to EGL (``MUJOCO_GL=egl``);
 ``MUJOCO_GL=osmesa`` works where the ``libosmesa6`` package is installed (docs/rendering.md).
 """
@@ -9,35 +10,84 @@ Gymnasium's MuJoCo renderer. Without a display, rendering defaults to EGL (``MUJ
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+import pandas as pd
+
+if TYPE_CHECKING:
+    from nfac.store.policy import Policy
+
+COLUMNS = ["seed", "episode", "steps"]
 
 FORMATS = (".gif", ".mp4", ".png")
 EXAMPLES = """examples:
   nfac-video outputs/train/cartpole-nfac/2026-01-01_12-00-00 -o cartpole.gif
   nfac-video RUN --seed 3 -o seed3.mp4          (MP4 needs: pip install 'nfac-platform[video]')
   nfac-video RUN -o RUN/filmstrip.png --frames 6   (a still strip; nfac-report embeds it)
+  nfac-video runs/quick run=nfac-acrobot -o acrobot.gif   (one run of a campaign)
 headless: MUJOCO_GL=egl (the default without a display) or MUJOCO_GL=osmesa (apt libosmesa6)."""
 
 
-def best_seed(run: Path, seeds: np.ndarray, lower_is_better: bool) -> int:
+def best_seed(results: pd.DataFrame | None, seeds: np.ndarray, lower_is_better: bool) -> int:
     """The seed whose last 10 episodes were best on average (ties: the lowest seed); without
     results, the first seed."""
-    import pandas as pd
-
-    results = run / "results.parquet"
-    if not results.is_file():
+    if results is None or results.empty:
         return int(seeds[0])
-    df = pd.read_parquet(results, columns=["seed", "episode", "steps"])
-    df = df[df.seed.isin(seeds)]
+    df = results[results.seed.isin(seeds)]
     last = df[df.episode > df.groupby("seed").episode.transform("max") - 10]
     score = last.groupby("seed").steps.mean()
     score = score if lower_is_better else -score
     return int(score.sort_index().idxmin())
+
+
+def campaign_runs(directory: Path) -> list[str]:
+    """The runs of a campaign directory (``<agent>-<world>``), from its manifest."""
+    from nfac.store.policy import PolicyError
+
+    try:
+        record = json.loads((directory / "manifest.json").read_text())
+        return sorted(record["config"]["runs"])
+    except (OSError, ValueError, KeyError, TypeError):
+        raise PolicyError(f"{directory}/manifest.json is not a campaign's manifest") from None
+
+
+def find_policy(directory: Path, run: str | None) -> tuple[Policy, pd.DataFrame | None]:
+    """A run directory's policy and results, or one run's of a campaign directory (its chunks'
+    policies combined). ``run`` (``<agent>-<world>``) picks the campaign's run."""
+    from nfac.store.policy import FILE, PolicyError, combine, load
+
+    if not (directory / "chunks").is_dir():
+        if run is not None:
+            raise PolicyError(
+                f"{directory} is not a campaign directory: run= picks a campaign's run"
+            )
+        results = directory / "results.parquet"
+        frame = pd.read_parquet(results, columns=COLUMNS) if results.is_file() else None
+        return load(directory), frame
+    runs = campaign_runs(directory)
+    learners = [r for r in runs if list((directory / "chunks").glob(f"{r}-*.{FILE}"))]
+    if run is None and len(learners) == 1:
+        run = learners[0]
+    if run is None or run not in runs:
+        what = "choose one" if run is None else f"{run} is not one of them"
+        raise PolicyError(
+            f"{directory} is a campaign of runs {', '.join(runs)}: {what} with run=<agent>-<world>"
+        )
+    files = sorted((directory / "chunks").glob(f"{run}-*.{FILE}"))
+    if not files:
+        raise PolicyError(
+            f"no policy of run {run} in {directory}/chunks: the random agent has none, and "
+            "campaigns keep them only for chunks that finished (since this version)"
+        )
+    chunks = [directory / "chunks" / f.name.replace(f".{FILE}", ".parquet") for f in files]
+    frame = pd.concat([pd.read_parquet(c, columns=COLUMNS) for c in chunks if c.is_file()])
+    return combine([load(f) for f in files]), frame
 
 
 def play(policy, seed: int, every: int, size: tuple[int, int]) -> tuple[list[np.ndarray], dict]:
@@ -91,14 +141,22 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("run", type=Path, help="an nfac-train run directory (holds policy.npz)")
+    p.add_argument(
+        "run", type=Path, help="an nfac-train run directory (holds policy.npz), or a campaign's"
+    )
+    p.add_argument(
+        "pick",
+        nargs="?",
+        metavar="run=AGENT-WORLD",
+        help="a campaign directory's run, e.g. run=nfac-acrobot (needed if it has several)",
+    )
     p.add_argument("--seed", default="best", help="a seed of the run, or best (default)")
     p.add_argument("-o", "--out", type=Path, required=True, help="out.gif, out.mp4 or out.png")
     p.add_argument("--every", type=int, default=4, help="physics steps per frame (default 4)")
     p.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25)")
     p.add_argument("--size", default="480x360", help="WIDTHxHEIGHT in pixels (default 480x360)")
     p.add_argument("--frames", type=int, default=6, help="frames in a filmstrip (default 6)")
-    return p.parse_args(argv)
+    return p.parse_intermixed_args(argv)  # run=... may follow the options
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -125,16 +183,29 @@ def main(argv: list[str] | None = None) -> None:
             import imageio_ffmpeg  # noqa: F401
         except ImportError:
             fail("MP4 needs imageio-ffmpeg: pip install 'nfac-platform[video]' (or write a .gif)")
+    pick = None
+    if args.pick is not None:
+        key, _, pick = args.pick.partition("=")
+        if key != "run" or not pick:
+            fail(f"invalid {args.pick!r}: give run=<agent>-<world>, e.g. run=nfac-acrobot")
     if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
         os.environ["MUJOCO_GL"] = "egl"  # before mujoco is imported: headless by default
 
+    from nfac import checks
+    from nfac.config import ConfigError
+    from nfac.store.policy import PolicyError
+
+    try:  # before the episode is rendered: an output that cannot be written fails now
+        checks.writable_file(args.out, "-o")
+    except ConfigError as e:
+        fail(str(e))
+
     from envs.tasks import TASKS
-    from nfac.store.policy import PolicyError, load
 
     try:
-        policy = load(args.run)
+        policy, results = find_policy(args.run, pick)
         if args.seed == "best":
-            seed = best_seed(args.run, policy.seeds, TASKS[policy.world].lower_is_better)
+            seed = best_seed(results, policy.seeds, TASKS[policy.world].lower_is_better)
         elif args.seed.lstrip("-").isdigit():
             seed = int(args.seed)
             policy.row(seed)
@@ -152,7 +223,11 @@ def main(argv: list[str] | None = None) -> None:
             f"cannot render with MUJOCO_GL={backend} ({type(e).__name__}: {e}); headless, use "
             "MUJOCO_GL=egl, or MUJOCO_GL=osmesa after apt-get install libosmesa6"
         )
-    write(args.out, frames, args.fps, args.frames)
+    try:
+        write(args.out, frames, args.fps, args.frames)
+    except OSError as e:  # a full disk while writing: no half file left
+        args.out.unlink(missing_ok=True)
+        fail(f"cannot write -o {args.out} ({e.strerror or e}): free space or choose another -o")
     print(
         f"{prog}: {policy.agent} on {policy.world}, seed {seed}: {info['steps']} steps, "
         f"return {info['return']:.3g}{' (terminated)' if info['terminated'] else ''}; "

@@ -51,13 +51,13 @@ class Policy:
         return int(found[0])
 
 
-def save(path: Path, agent, cfg, seeds: np.ndarray) -> bool:
-    """Write the agents' actors to ``path``; False (nothing written) for an agent without one."""
+def arrays(agent, cfg, seeds: np.ndarray) -> dict[str, np.ndarray] | None:
+    """The agents' actors as the file's arrays; ``None`` for an agent without one (random)."""
     theta = getattr(agent, "theta_actor", None)
     if theta is None:  # the random baseline
-        return False
+        return None
     net: MLP = agent.actor
-    arrays = {
+    return {
         "format": np.int64(FORMAT),
         "agent": np.str_(cfg.agent.name),
         "world": np.str_(cfg.env.name),
@@ -70,12 +70,49 @@ def save(path: Path, agent, cfg, seeds: np.ndarray) -> bool:
         "outputs": np.int64(net.outputs),
     }
 
-    def write(tmp: str) -> None:
-        with open(tmp, "wb") as f:
-            np.savez_compressed(f, **arrays)
 
-    atomic_write(Path(path), write)
+def write(path: str | Path, data: dict[str, np.ndarray]) -> None:
+    """``arrays`` into a ``.npz`` file at ``path`` (not atomic: ``save`` and the run writer are)."""
+    with open(path, "wb") as f:
+        np.savez_compressed(f, **data)
+
+
+def save(path: Path, agent, cfg, seeds: np.ndarray) -> bool:
+    """Write the agents' actors to ``path``; False (nothing written) for an agent without one."""
+    data = arrays(agent, cfg, seeds)
+    if data is None:
+        return False
+    atomic_write(Path(path), lambda tmp: write(tmp, data))
     return True
+
+
+def combine(parts: list[Policy]) -> Policy:
+    """One policy of the seeds of several (a campaign run's chunks), in seed order."""
+    first = parts[0]
+    for other in parts[1:]:
+        same = (other.agent, other.world, other.integrator, other.decision_each) == (
+            first.agent,
+            first.world,
+            first.integrator,
+            first.decision_each,
+        )
+        if not same or other.net.size != first.net.size:
+            raise PolicyError(
+                f"the chunks' policies are of different runs ({first.agent} on "
+                f"{first.world} and {other.agent} on {other.world})"
+            )
+    seeds = np.concatenate([p.seeds for p in parts])
+    theta = np.concatenate([p.theta for p in parts])
+    keep = np.argsort(seeds, kind="stable")
+    return Policy(
+        first.agent,
+        first.world,
+        first.integrator,
+        first.decision_each,
+        seeds[keep],
+        theta[keep],
+        first.net,
+    )
 
 
 def load(path: str | Path) -> Policy:

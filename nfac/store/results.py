@@ -7,8 +7,10 @@ import hashlib
 import json
 import os
 import platform
+import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -60,6 +62,49 @@ def atomic_write(path: Path, write) -> None:
         raise
 
 
+MANIFEST = "manifest.json"  # a run directory's last file: the run is complete once it exists
+
+
+def write_run(directory: Path, files: dict[str, Callable[[str], None]]) -> None:
+    """A run's files (``name -> write(path)``, ``MANIFEST`` among them) written as one: all of
+    them into a temporary directory beside their place first, so that a full disk or Ctrl-C
+    fails before anything is in place, then renamed into place with the manifest last. Readers
+    take a run directory without its manifest for no run at all: never half a run."""
+    placed: list[Path] = []
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(dir=directory, prefix=".writing-"))
+        try:
+            for name, write in files.items():
+                write(str(staging / name))
+                os.chmod(staging / name, 0o666 & ~umask())
+            for name in sorted(files, key=lambda n: n == MANIFEST):
+                os.replace(staging / name, directory / name)
+                placed.append(directory / name)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+    except BaseException as e:
+        if directory / MANIFEST not in placed:  # not committed: nothing of it stays
+            for path in placed:
+                path.unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            raise RunNotWritten(
+                f"cannot write the run's files in {directory} ({e.strerror or e}); "
+                "nothing of the run was kept"
+            ) from e
+        raise
+
+
+class RunNotWritten(RuntimeError):
+    """A run's files could not be written (a full disk, a file size limit, a read-only mount);
+    none of them was left in place. The message is one line."""
+
+
+def complete_run(directory: Path) -> bool:
+    """Whether ``directory`` holds a whole run (its manifest was written last)."""
+    return (directory / MANIFEST).is_file()
+
+
 def write_parquet(df: pd.DataFrame, path: str | Path) -> None:
     atomic_write(Path(path), lambda tmp: df.to_parquet(tmp, index=False))
 
@@ -68,8 +113,12 @@ def write_text(text: str, path: str | Path) -> None:
     atomic_write(Path(path), lambda tmp: Path(tmp).write_text(text))
 
 
+def json_text(obj: Any) -> str:
+    return json.dumps(obj, indent=2, sort_keys=True, default=str) + "\n"
+
+
 def write_json(obj: Any, path: str | Path) -> None:
-    write_text(json.dumps(obj, indent=2, sort_keys=True, default=str) + "\n", path)
+    write_text(json_text(obj), path)
 
 
 def config_hash(config: dict) -> str:
