@@ -120,7 +120,10 @@ CASES = [
         "nfac-train",
         [RUN],
         ["holds another run's results", "choose another hydra.run.dir"],
-        setup=_file("run/results.parquet", "another run's"),
+        setup=lambda tmp: [
+            _file("run/results.parquet", "another run's")(tmp),
+            _file("run/manifest.json", "{}")(tmp),  # written last: the run is complete
+        ],
         absent=["run/.hydra"],
     ),
     Case(
@@ -199,6 +202,41 @@ CASES = [
         ["different config", "campaign.episodes.cartpole changed from 3 to 4", "fresh=true"],
         setup=_campaign_dir(None),
         absent=[],
+    ),
+    Case(
+        "campaign-override-of-no-run",  # dropped silently before: the campaign was "complete"
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, "+campaign.overrides.nfac-acrobot.agent.gamma=0.9", "out={tmp}/out"],
+        ["campaign.overrides.nfac-acrobot matches no run", "its runs: random-cartpole"],
+        absent=["out"],
+    ),
+    Case(
+        "campaign-override-of-a-misspelt-run",
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, "campaign.overrides.random-cartpol.env.exploration=gaussian"],
+        ["invalid campaign.overrides key='random-cartpol'", "random-cartpole"],
+        absent=["out", "runs"],
+    ),
+    Case(
+        "campaign-unknown-key",
+        "nfac-campaign",
+        [*TINY_CAMPAIGN, "campaign.seedz=3", "out={tmp}/out"],
+        ["unknown setting campaign.seedz", "known: agents, chunk_size, episodes, name"],
+        absent=["out"],
+    ),
+    Case(
+        "campaign-sweep-point-refused-before-any-runs",
+        "nfac-campaign",
+        ["-m", *TINY_CAMPAIGN, "campaign.seeds=1,0", "hydra.sweep.dir={tmp}/sweep"],
+        ["sweep point campaign.seeds=0", "invalid campaign.seeds=0"],
+        absent=["sweep", "runs"],
+    ),
+    Case(
+        "campaign-estimate-under-multirun",
+        "nfac-campaign",
+        ["-m", *TINY_CAMPAIGN, "campaign.seeds=1,2", "estimate=true", "hydra.sweep.dir={tmp}/s"],
+        ["estimate=true estimates one campaign", "without -m"],
+        absent=["s", "runs"],
     ),
     # nfac-tune
     Case(
@@ -312,6 +350,107 @@ def test_a_missing_or_damaged_world_file_is_a_one_line_error(damage, tmp_path, m
 
 
 # --- faults of a running command ----------------------------------------------------------------
+
+
+def test_a_world_edited_since_the_campaign_started_is_refused_on_resume(
+    tmp_path, monkeypatch, capsys
+):
+    """The config hash does not cover the MJCF: a resume would train the rest on another world."""
+    import envs.worlds
+
+    _campaign_dir(None)(tmp_path)
+    edited = tmp_path / "cartpole.xml"  # the same world with the pole 1 cm longer
+    text = envs.worlds.mjcf_path("cartpole").read_text()
+    edited.write_text(text.replace("<mujoco", "<!-- edited -->\n<mujoco", 1))
+    real = envs.worlds.mjcf_path
+    fake = lambda world: edited if world == "cartpole" else real(world)  # noqa: E731
+    monkeypatch.setattr(envs.worlds, "mjcf_path", fake)
+    monkeypatch.setattr(envs, "mjcf_path", fake)
+    before = snapshot(tmp_path)
+    args = [*TINY_CAMPAIGN, f"out={tmp_path}/out"]
+    code, lines = invoke("nfac-campaign", args, monkeypatch, capsys)
+    assert code == 2 and len(lines) == 1, lines
+    assert f"the cartpole world's MJCF ({edited}) changed since the campaign" in lines[0]
+    assert "restore the file to resume" in lines[0] and "fresh=true" in lines[0]
+    assert snapshot(tmp_path) == before
+    code, lines = invoke("nfac-campaign", [*args, "fresh=true"], monkeypatch, capsys)
+    assert code is None or code == 0, lines  # started again on the world as it is now
+    record = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert record["mjcf_hashes"]["cartpole"] == envs.mjcf_hashes()["cartpole"]
+
+
+def test_a_full_disk_leaves_no_half_written_run_and_a_rerun_works(tmp_path):
+    """A file size limit (RLIMIT_FSIZE) makes the results' write fail as a full disk does: one
+    line, exit 1, neither results.parquet nor manifest.json left, and the same command then runs."""
+    import resource
+
+    run = tmp_path / "run"
+    args = [
+        sys.executable,
+        "-c",
+        "from nfac.cli.train import main; main()",
+        "env=cartpole",
+        "agent=random",
+        "population=2",
+        "episodes=2",
+        "progress=false",
+        f"hydra.run.dir={run}",
+    ]
+
+    def limit() -> None:  # Hydra's record and log fit; the results do not
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
+
+    proc = subprocess.run(args, capture_output=True, text=True, timeout=300, preexec_fn=limit)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 1 and len(lines) == 1, proc.stderr
+    assert (
+        lines[0].startswith("nfac-train: cannot write the run's files in")
+        and "File too large" in lines[0]
+    )
+    assert "nothing of the run was kept" in lines[0] and "run again" in lines[0]
+    assert not (run / "results.parquet").exists() and not (run / "manifest.json").exists()
+    assert not list(tmp_path.rglob(".writing-*"))
+    again = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert (run / "results.parquet").is_file() and (run / "manifest.json").is_file()
+
+
+def test_a_run_is_written_as_one_manifest_last(tmp_path, monkeypatch):
+    """A failure (or Ctrl-C) anywhere in writing a run leaves none of its files in place; results
+    without a manifest are no run, and a rerun replaces them."""
+    import os as os_module
+
+    from nfac.store import results as store
+
+    files = {
+        "results.parquet": lambda tmp: Path(tmp).write_text("rows"),
+        store.MANIFEST: lambda tmp: Path(tmp).write_text("{}"),
+    }
+    real = os_module.replace
+
+    def interrupted(src, dst):
+        if Path(dst).name == store.MANIFEST:
+            raise KeyboardInterrupt  # Ctrl-C between the two renames
+        real(src, dst)
+
+    monkeypatch.setattr(store.os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        store.write_run(tmp_path / "run", files)
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == []
+    monkeypatch.setattr(store.os, "replace", real)
+
+    def full(tmp):
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(store.RunNotWritten, match="No space left on device"):
+        store.write_run(tmp_path / "run", {**files, store.MANIFEST: full})
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == []
+    (tmp_path / "run" / "results.parquet").write_text("what a kill left")
+    assert not store.complete_run(tmp_path / "run")
+    cli._refuse_used(tmp_path / "run")  # not another run's results: replaced by a rerun
+    store.write_run(tmp_path / "run", files)
+    assert store.complete_run(tmp_path / "run")
+    assert (tmp_path / "run" / "results.parquet").read_text() == "rows"
 
 
 def test_ctrl_c_in_nfac_train_is_one_line_and_leaves_no_run_directory(tmp_path):
