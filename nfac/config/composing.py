@@ -19,7 +19,12 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import MISSING, DictConfig, OmegaConf
-from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
+from omegaconf.errors import (
+    ConfigAttributeError,
+    ConfigKeyError,
+    ConfigTypeError,
+    OmegaConfBaseException,
+)
 
 from nfac.config.settings import AGENT_CONFIGS, ConfigError, EnvConfig, TrainConfig, describe
 
@@ -42,7 +47,7 @@ def command_schema(name: str, *parts: type, skip: tuple[str, ...] = (), **extra:
     return dataclasses.make_dataclass(name, fields)
 
 
-def register_root(name: str, schema: type) -> None:
+def register_root(name: str, schema: type | DictConfig) -> None:
     """A command's root schema (``name`` in its ``conf/<command>.yaml`` defaults list), which the
     command registers when it is imported: ``nfac-campaign`` and ``nfac-tune`` register theirs;
     a run's own schemas are registered here, because composing a run is this floor's job."""
@@ -77,8 +82,18 @@ def schema_error(e: BaseException) -> ConfigError | None:
         return None
     cls = e.object_type if dataclasses.is_dataclass(e.object_type) else None
     key = e.full_key.rsplit(".", 1)[-1]
+    if isinstance(e, ConfigTypeError) and "deletion" in str(e):
+        return ConfigError(
+            f"{e.full_key} cannot be deleted (~{e.full_key}): set it instead "
+            f"({e.full_key}=null clears it)"
+        )
     if isinstance(e, ConfigAttributeError | ConfigKeyError):
-        known = ", ".join(sorted(f.name for f in dataclasses.fields(cls))) if cls else "?"
+        if cls:
+            names = [f.name for f in dataclasses.fields(cls)]
+        else:  # a plain mapping (campaign.episodes): the keys it holds
+            parent = getattr(e, "parent_node", None)
+            names = [str(k) for k in parent] if isinstance(parent, DictConfig) else []
+        known = ", ".join(sorted(names)) or "none"
         return ConfigError(f"unknown setting {e.full_key}; known: {known}")
     hint = typing.get_type_hints(cls).get(key) if cls else None
     kind = describe(hint) if hint is not None else "another value"
@@ -114,10 +129,13 @@ def compose_command(config_name: str, overrides: Sequence[str]) -> dict[str, Any
     return OmegaConf.to_container(_compose(config_name, overrides), resolve=True)
 
 
-def compose_with_run_dir(config_name: str, overrides: Sequence[str]) -> tuple[dict[str, Any], str]:
-    """``compose_command``, and the run directory Hydra will create for it (``hydra.run.dir``)."""
+def compose_with_run_dir(
+    config_name: str, overrides: Sequence[str], multirun: bool = False
+) -> tuple[dict[str, Any], str]:
+    """``compose_command``, and the directory Hydra will create for it (``hydra.run.dir``, or
+    ``hydra.sweep.dir`` under ``-m``)."""
     cfg = _compose(config_name, overrides, hydra_keys=True)
-    run_dir = OmegaConf.select(cfg, "hydra.run.dir")
+    run_dir = OmegaConf.select(cfg, "hydra.sweep.dir" if multirun else "hydra.run.dir")
     OmegaConf.set_struct(cfg, False)
     cfg.pop("hydra")
     return OmegaConf.to_container(cfg, resolve=True), run_dir
