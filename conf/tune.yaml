@@ -44,6 +44,8 @@ baseline: true  # the first trial of a new study runs the agent's defaults (the 
 export: out  # out: <out>/<agent>-<world>.yaml (nfac-train tuned=<file> uses it); a .yaml path; null: none
 storage_timeout: 30  # seconds for an RDB server to connect and to answer each statement
 progress: true
+estimate: false  # true: print the study's projected cost (its finished trials, or a sample) and exit
+estimate_budget: 30  # CPU-seconds of that sample, for a study without finished trials
 
 hydra:
   job:
@@ -59,6 +61,7 @@ hydra:
         nfac-tune ... agent.actor_epochs=300                  held fixed: not tuned in this study
         nfac-tune ... preset=original                         the baseline is the original code
         nfac-tune ... export=null                             write no tuned file
+        nfac-tune ... estimate=true                           its cost (finished trials, or a sample)
 
       Rerun the same command to resume: the study name and storage identify it.
       Settings (KEY=VALUE):
@@ -80,6 +83,8 @@ hydra:
         reevaluate.top=3           the best trials rerun on fresh seeds (reevaluate.seed,
                                    reevaluate.population); the best of them is exported
         baseline=true              the first trial runs the agent's defaults (the yardstick)
+        estimate=false             true: print the projected cost and exit, writing nothing
+                                   (estimate_budget=30: CPU-seconds of a new study's sample)
         export=out                 out: <out>/<agent>-<world>.yaml (nfac-train tuned=<file>) | a .yaml path | null
         threads=1, progress=true
 

@@ -231,7 +231,7 @@ def _estimate(plain: dict, args: list[str]) -> None:
         print(f"{head}: nothing left to run")
         return
     if any(run["agent"]["name"] == "nfac" for run in campaign.runs.values()):
-        from nfac.engine.kernel import warm_up
+        from nfac.engine.fit import warm_up
 
         warm_up()  # compiled (or loaded) outside the sample's timing
     workers = workers_of(plain["backend"], plain["workers"])

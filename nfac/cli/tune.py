@@ -4,6 +4,7 @@ settings given on the command line are held fixed. Rerun the same command to res
 from __future__ import annotations
 
 import logging
+import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -15,11 +16,13 @@ from omegaconf import DictConfig, OmegaConf
 
 from nfac import checks
 from nfac.cli import completion
-from nfac.cli.errors import failed, user_errors
+from nfac.cli.errors import fail, failed, user_errors
 from nfac.cli.preflight import preflight
 from nfac.config import ConfigError, TrainConfig
 from nfac.config.composing import agent_overrides, command_schema, register_root
 from nfac.tune import TuneConfig, tune, tune_config
+from nfac.tune.config import storage_text
+from nfac.tune.estimate import estimate
 
 PROG = "nfac-tune"
 KEPT = "rerun the same command to resume"  # the study's trials stay in its storage
@@ -87,5 +90,14 @@ def main() -> None:
     storage=journal|postgresql://...]``; rerun the same command to resume."""
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
     with user_errors(PROG, (), KEPT):  # Ctrl-C before the study (checks, Hydra setting up)
-        preflight(PROG, "tune", "out", _check_command)
+        plain = preflight(PROG, "tune", "out", _check_command)
+        if plain is not None and plain["estimate"]:
+            if any(a in ("-m", "--multirun") for a in sys.argv[1:]):
+                fail(PROG, "estimate=true estimates one study: run it without -m")
+            with user_errors(PROG, (ConfigError,), "nothing was written"):
+                cfg = tune_config(plain, agent_overrides(sys.argv[1:]))
+                print(f"{PROG}: study {cfg.study} ({storage_text(cfg.storage, cfg.out)}):")
+                for line in estimate(cfg, cfg.estimate_budget):
+                    print(f"  {line}")
+            return
         completion.run(_tune)

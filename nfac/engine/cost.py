@@ -148,9 +148,9 @@ def hours(seconds: float) -> str:
 
 
 def wall(seconds: float) -> str:
-    """``2.3 h`` / ``14 min`` / ``40 s``."""
+    """``2.3 h`` / ``14 min`` / ``1.5 min`` / ``40 s``."""
     if seconds >= 3600:
         return f"{seconds / 3600:.1f} h"
     if seconds >= 60:
-        return f"{seconds / 60:.0f} min"
+        return f"{seconds / 60:.{0 if seconds >= 600 else 1}f} min"
     return f"{seconds:.0f} s"

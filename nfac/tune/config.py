@@ -66,6 +66,8 @@ class TuneConfig:
     storage_timeout: int = 30  # seconds: an RDB server's connect and statement timeout
     baseline: bool = True  # the first trial runs the agent's defaults (plus the fixed settings)
     progress: bool = True
+    estimate: bool = False  # nfac-tune prints the study's projected cost and exits (estimate.py)
+    estimate_budget: float = 30.0  # CPU-seconds of that sample, for a study with no trial yet
 
     def validate(self) -> TuneConfig:
         self.train.validate()
@@ -74,6 +76,8 @@ class TuneConfig:
             value = getattr(self, name)
             require(value >= 1, name, value, "an integer >= 1", TuneError)
         require(self.report_every >= 0, "report_every", self.report_every, ">= 0", TuneError)
+        budget = self.estimate_budget
+        require(budget >= 0, "estimate_budget", budget, ">= 0 CPU-seconds", TuneError)
         if self.timeout is not None:
             require(self.timeout > 0, "timeout", self.timeout, "> 0 seconds, or null", TuneError)
         for name, value in (
