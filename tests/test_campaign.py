@@ -173,9 +173,10 @@ def test_tiny_campaign_end_to_end_with_two_workers(tmp_path):
     assert "loky, 2 processes" in proc.stdout
     chunks = ["cacla-cartpole-000-001", "cacla-cartpole-002-003", "nfac-cartpole-000-001"]
     chunks.append("nfac-cartpole-002-003")
-    # each chunk's results and its final actors (for nfac-video)
-    expected = sorted(f"{c}{suffix}" for c in chunks for suffix in (".parquet", ".policy.npz"))
-    assert sorted(p.name for p in (out / "chunks").iterdir()) == expected
+    assert sorted(p.name for p in (out / "chunks").iterdir()) == [f"{c}.parquet" for c in chunks]
+    # each chunk's final actors, for nfac-video, beside the results (chunks/ stays a dataset)
+    assert sorted(p.name for p in (out / "policies").iterdir()) == [f"{c}.npz" for c in chunks]
+    assert len(pd.read_parquet(out / "chunks")) == 4 * 2 * 6
     same_rows(results(out), manifest_reference(out))  # chunks of 2 seeds == populations of 4
     assert not list((out / "checkpoints").iterdir())  # dropped once the Parquet is written
     manifest = json.loads((out / "manifest.json").read_text())

@@ -174,21 +174,18 @@ def campaign_dir(tmp_path_factory):
 
 
 def test_a_campaign_keeps_each_chunks_final_actors(campaign_dir):
-    chunks = campaign_dir / "chunks"
-    assert sorted(p.name for p in chunks.glob(f"*.{FILE}")) == [
-        f"cacla-cartpole-000-001.{FILE}",
-        f"cacla-cartpole-002-002.{FILE}",
+    policies = campaign_dir / "policies"
+    assert sorted(p.name for p in policies.iterdir()) == [
+        "cacla-cartpole-000-001.npz",
+        "cacla-cartpole-002-002.npz",
     ]  # the random agent has none
     # the actors are the ones the same seeds reach in one uninterrupted population
     cfg, _ = compose_train(["env=cartpole", "agent=cacla", "population=3", "episodes=3"])
     run = PopulationRun(cfg)
     run.run()
     theta = run.agent.theta_actor.detach().numpy()
-    for name, rows in (
-        (f"cacla-cartpole-000-001.{FILE}", [0, 1]),
-        (f"cacla-cartpole-002-002.{FILE}", [2]),
-    ):
-        part = load(chunks / name)
+    for name, rows in (("cacla-cartpole-000-001.npz", [0, 1]), ("cacla-cartpole-002-002.npz", [2])):
+        part = load(policies / name)
         np.testing.assert_array_equal(part.seeds, rows)
         np.testing.assert_array_equal(part.theta, theta[rows])
 

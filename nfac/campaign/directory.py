@@ -110,10 +110,10 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
     path = out / "manifest.json"
     record = check_directory(out, campaign, fresh)
     if fresh:
-        for sub in ("chunks", "checkpoints", "errors"):
+        for sub in ("chunks", "checkpoints", "policies", "errors"):
             shutil.rmtree(out / sub, ignore_errors=True)
         path.unlink(missing_ok=True)
-    for sub in ("chunks", "checkpoints"):  # temporaries of writes that a kill interrupted
+    for sub in ("chunks", "checkpoints", "policies"):  # temporaries of writes that a kill interrupted
         for tmp in (out / sub).glob(".*.tmp"):
             tmp.unlink()
     for old in (out / "checkpoints").glob("*.pkl"):  # an earlier version's: never unpickled

@@ -82,7 +82,7 @@ class ChunkFiles(NamedTuple):
     results: Path  # chunks/<name>.parquet: the chunk is done once this exists
     checkpoint: Path  # checkpoints/<name>.npz, while it runs
     progress: Path  # checkpoints/<name>.progress.json: its agent-episodes, for the parent's bar
-    policy: Path  # chunks/<name>.policy.npz: its seeds' final actors (none for random), written
+    policy: Path  # policies/<name>.npz: its seeds' final actors (none for random), written
     # before the results, so that a finished chunk has them (nfac-video <campaign dir>)
 
 
@@ -92,7 +92,7 @@ def paths(root: Path, name: str) -> ChunkFiles:
         root / "chunks" / f"{name}.parquet",
         root / "checkpoints" / f"{name}.npz",
         root / "checkpoints" / f"{name}.progress.json",
-        root / "chunks" / f"{name}.{policy.FILE}",
+        root / "policies" / f"{name}.npz",
     )
 
 

@@ -1,7 +1,7 @@
 """``nfac-video``: a GIF, MP4 or filmstrip of a trained policy playing one episode.
 
 The policy is a run directory's ``policy.npz`` (written by ``nfac-train``), or one run of a
-campaign directory (``run=<agent>-<world>``: its chunks' ``chunks/*.policy.npz``); the episode is
+campaign directory (``run=<agent>-<world>``: its chunks' ``policies/*.npz``); the episode is
 the greedy actor (no exploration) in the Gymnasium env, reset with the seed's number, drawn by
 Gymnasium's MuJoCo renderer. Without a display, rendering defaults to EGL (``MUJOCO_GL=egl``);
 ``MUJOCO_GL=osmesa`` works where the ``libosmesa6`` package is installed (docs/rendering.md).
@@ -60,7 +60,7 @@ def campaign_runs(directory: Path) -> list[str]:
 def find_policy(directory: Path, run: str | None) -> tuple[Policy, pd.DataFrame | None]:
     """A run directory's policy and results, or one run's of a campaign directory (its chunks'
     policies combined). ``run`` (``<agent>-<world>``) picks the campaign's run."""
-    from nfac.store.policy import FILE, PolicyError, combine, load
+    from nfac.store.policy import PolicyError, combine, load
 
     if not (directory / "chunks").is_dir():
         if run is not None:
@@ -71,7 +71,8 @@ def find_policy(directory: Path, run: str | None) -> tuple[Policy, pd.DataFrame 
         frame = pd.read_parquet(results, columns=COLUMNS) if results.is_file() else None
         return load(directory), frame
     runs = campaign_runs(directory)
-    learners = [r for r in runs if list((directory / "chunks").glob(f"{r}-*.{FILE}"))]
+    policies = directory / "policies"
+    learners = [r for r in runs if list(policies.glob(f"{r}-*.npz"))]
     if run is None and len(learners) == 1:
         run = learners[0]
     if run is None or run not in runs:
@@ -79,13 +80,13 @@ def find_policy(directory: Path, run: str | None) -> tuple[Policy, pd.DataFrame 
         raise PolicyError(
             f"{directory} is a campaign of runs {', '.join(runs)}: {what} with run=<agent>-<world>"
         )
-    files = sorted((directory / "chunks").glob(f"{run}-*.{FILE}"))
+    files = sorted(policies.glob(f"{run}-*.npz"))
     if not files:
         raise PolicyError(
-            f"no policy of run {run} in {directory}/chunks: the random agent has none, and "
+            f"no policy of run {run} in {policies}: the random agent has none, and "
             "campaigns keep them only for chunks that finished (since this version)"
         )
-    chunks = [directory / "chunks" / f.name.replace(f".{FILE}", ".parquet") for f in files]
+    chunks = [directory / "chunks" / f"{f.stem}.parquet" for f in files]
     frame = pd.concat([pd.read_parquet(c, columns=COLUMNS) for c in chunks if c.is_file()])
     return combine([load(f) for f in files]), frame
 
