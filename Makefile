@@ -59,6 +59,16 @@ studies-status: $(STAMP)  ## where the four studies stand, from their journals (
 
 studies: study-cacla-cartpole study-cacla-acrobot study-nfac-acrobot study-nfac-cartpole  ## all four (resumes)
 
+# The recreation's campaign on the studies' winners (sweeps/campaign/figure2-tuned.yaml). Its
+# results folder is tracked: commit each finished chunk (chunks/, policies/, manifest.json) and a
+# rerun on any fresh clone resumes where the last stopped. FIGURE2_SEEDS=50 starts smaller; a
+# later run with 150 grows it, keeping the finished chunks.
+FIGURE2       := benchmarks/results/figure2-tuned
+FIGURE2_SEEDS ?= 150
+figure2: $(STAMP)  ## the tuned Figure 2 campaign (resumes from committed chunks), then docs/figure2/
+	$(BIN)/nfac-campaign campaign=figure2-tuned campaign.seeds=$(FIGURE2_SEEDS) out=$(FIGURE2)
+	$(BIN)/nfac-report $(FIGURE2) -o docs/figure2 --title "Figure 2 on tuned settings"
+
 SAMPLE ?= 24
 SEED   ?= 0
 TESTS  ?= HEAD

@@ -2,6 +2,7 @@
 a changed config, report failing chunks, and run the same on Dask as on loky."""
 
 import contextlib
+import itertools
 import json
 import os
 import signal
@@ -139,6 +140,27 @@ def test_definition_composes_defaults_and_overrides():
             spec = compose("campaign", overrides=[f"campaign={name}"]).campaign
             assert len(define(dict(spec)).chunks()) >= 6
             assert seeds is None or spec.seeds == seeds
+
+
+def test_the_tuned_figure2_campaign_runs_each_learner_on_its_studys_file(tmp_path, monkeypatch):
+    """``figure2-tuned`` names sweeps/tuned/<agent>-<world>.yaml, where ``make studies`` exports;
+    it refuses to start without them, and takes each file's settings once they exist."""
+    monkeypatch.chdir(tmp_path)
+    with initialize_config_module("conf", version_base="1.3"):
+        spec = dict(compose("campaign", overrides=["campaign=figure2-tuned"]).campaign)
+    with pytest.raises(CampaignError, match="sweeps/tuned/nfac-acrobot.yaml: cannot read it"):
+        define(spec)
+    for agent, world in itertools.product(("nfac", "cacla"), ("acrobot", "cartpole")):
+        path = tmp_path / "sweeps" / "tuned" / f"{agent}-{world}.yaml"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        belongs = {"agent": agent, "env": world, "preset": "original"}
+        path.write_text(json.dumps({"tuned_for": belongs, "agent": {"gamma": 0.97}}))
+    campaign = define(spec)
+    assert campaign.seeds() == list(range(150))  # disjoint from the studies' seeds
+    learners = {
+        name: run for name, run in campaign.runs.items() if run["agent"]["name"] != "random"
+    }
+    assert len(learners) == 4 and all(run["agent"]["gamma"] == 0.97 for run in learners.values())
 
 
 @pytest.mark.parametrize(
@@ -337,7 +359,9 @@ def test_bad_runner_settings_are_one_line_errors(tmp_path):
     proc = nfac_campaign("campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "choose one of figure2, quick" in lines[0], proc.stderr
+    assert len(lines) == 1 and "choose one of figure2, figure2-tuned, quick" in lines[0], (
+        proc.stderr
+    )
 
 
 def test_train_multirun_on_the_joblib_launcher(tmp_path):
