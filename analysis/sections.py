@@ -67,8 +67,10 @@ def _what_ran(store: ResultsStore) -> str:
         if isinstance((m.data.get("config") or {}).get("runs"), dict)
     ]
     parts = []
-    if campaigns:
-        parts.append(f"Campaign{'s' if len(campaigns) > 1 else ''} {', '.join(campaigns)}")
+    if campaigns:  # one name once: two variants of one campaign are "campaign quick (2)"
+        counts = {name: campaigns.count(name) for name in dict.fromkeys(campaigns)}
+        names = ", ".join(f"{n} ({c})" if c > 1 else n for n, c in counts.items())
+        parts.append(f"Campaign{'s' if len(campaigns) > 1 else ''} {names}")
     runs = len(store.manifests) - len(campaigns)
     if runs:
         parts.append(f"{runs} nfac-train run director{'ies' if runs > 1 else 'y'}")

@@ -173,6 +173,7 @@ def test_the_report_puts_variants_side_by_side(two_campaigns, tmp_path: Path) ->
         "544",
     }  # the paper's number beside each variant
     assert "2 variants side by side: fast; untuned" in html
+    assert "Campaigns quick (2). " in markdown  # two variants of one campaign, named once
 
 
 def test_an_unfinished_campaign_says_how_much_of_it_is_there(
