@@ -240,6 +240,20 @@ CASES = [
     ),
     # nfac-tune
     Case(
+        "tune-sweep-point-refused-before-any-study",
+        "nfac-tune",
+        ["-m", "population=2,0", "out={tmp}/tune", "hydra.sweep.dir={tmp}/sweep"],
+        ["sweep point population=0", "invalid population=0"],
+        absent=["sweep", "tune", "multirun"],
+    ),
+    Case(
+        "tune-estimate-under-multirun",
+        "nfac-tune",
+        ["-m", "population=2,3", "estimate=true", "hydra.sweep.dir={tmp}/sweep"],
+        ["estimate=true estimates one study", "without -m"],
+        absent=["sweep", "runs", "multirun"],
+    ),
+    Case(
         "tune-export-unwritable",
         "nfac-tune",
         ["out={tmp}/tune", "export={tmp}/taken/x.yaml"],

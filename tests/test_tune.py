@@ -477,6 +477,48 @@ def test_two_worker_processes_share_a_study_on_a_postgresql_server(tmp_path):
             )
 
 
+@pytest.mark.skipif(
+    not POSTGRES,
+    reason="no PostgreSQL server: NFAC_TEST_POSTGRES_URL is not set (.ci/run installs and starts "
+    "one where it runs as root with apt-get, and sets it)",
+)
+def test_a_postgresql_server_that_never_answers_is_an_error_not_a_hang(tmp_path):
+    """Another session holds an exclusive lock on Optuna's studies table, so the server takes
+    the study's statements and never answers them: storage_timeout makes that an error. The lock
+    is released after 120 s whatever happens, so a broken timeout fails the test, not the suite."""
+    import threading
+
+    import sqlalchemy
+
+    from nfac.tune.config import storage_url
+    from nfac.tune.study import open_storage
+
+    name = f"test-{uuid.uuid4().hex[:8]}"
+    storage = open_storage(POSTGRES, tmp_path)
+    optuna.create_study(storage=storage, study_name=name)  # Optuna's tables exist
+    blocker = sqlalchemy.create_engine(storage_url(POSTGRES, tmp_path))
+    conn = blocker.connect()
+    transaction = conn.begin()
+    conn.execute(sqlalchemy.text("LOCK TABLE studies IN ACCESS EXCLUSIVE MODE"))
+    release = threading.Timer(120, transaction.rollback)
+    release.start()
+    try:
+        with pytest.raises(Exception) as error:
+            optuna.load_study(study_name=name, storage=open_storage(POSTGRES, tmp_path, timeout=1))
+        chain, e = [], error.value
+        while e is not None:
+            chain.append(str(e))
+            e = e.__cause__ or e.__context__
+        assert any("statement timeout" in text for text in chain), chain
+        assert release.is_alive()  # the error came from the timeout, not from the lock's end
+    finally:
+        release.cancel()
+        transaction.rollback()
+        conn.close()
+        blocker.dispose()
+        optuna.delete_study(study_name=name, storage=storage)
+
+
 # --- tuned files say where they belong ------------------------------------------------------
 
 
