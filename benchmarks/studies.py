@@ -25,7 +25,9 @@ from nfac.tune.study import counted
 
 ROOT = Path(__file__).resolve().parents[1]
 BEGIN, END = "<!-- studies table: benchmarks/studies.py -->", "<!-- end of studies table -->"
-TARGET = re.compile(r"^study-(\w+)-(\w+):[^\n]*\n\t[^\n]*?trials=(\d+) episodes=(\d+)", re.MULTILINE)
+TARGET = re.compile(
+    r"^study-(\w+)-(\w+):[^\n]*\n\t[^\n]*?trials=(\d+) episodes=(\d+)", re.MULTILINE
+)
 REEVALUATE = 16 / 8  # reevaluate.population / population in the Makefile's STUDY: whole trials
 
 

@@ -113,7 +113,8 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
         for sub in ("chunks", "checkpoints", "policies", "errors"):
             shutil.rmtree(out / sub, ignore_errors=True)
         path.unlink(missing_ok=True)
-    for sub in ("chunks", "checkpoints", "policies"):  # temporaries of writes that a kill interrupted
+    # temporaries of writes that a kill interrupted
+    for sub in ("chunks", "checkpoints", "policies"):
         for tmp in (out / sub).glob(".*.tmp"):
             tmp.unlink()
     for old in (out / "checkpoints").glob("*.pkl"):  # an earlier version's: never unpickled
