@@ -58,6 +58,7 @@ def test_invalid_values_are_one_line_errors(tmp_path, override, message):
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], proc.stderr
+    assert "schema" not in lines[0]  # the schemas the YAML extends are not choices
     assert not (tmp_path / "run" / "results.parquet").exists()
 
 

@@ -73,7 +73,9 @@ def _hydra_message(e: Exception) -> str:
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()] or [type(e).__name__]
     head, *rest = lines
     if rest and rest[0].startswith("Available options"):
-        return f"{head}: choose one of {', '.join(rest[1:])}"
+        # the schemas the YAML files extend (env/schema, agent/nfac_schema) are not choices
+        options = [o for o in rest[1:] if o != "schema" and not o.endswith("_schema")]
+        return f"{head}: choose one of {', '.join(options)}"
     return " ".join(lines)
 
 
