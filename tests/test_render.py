@@ -3,6 +3,7 @@
 import gymnasium as gym
 import mujoco
 import numpy as np
+import pandas as pd
 import pytest
 from gymnasium.wrappers import RecordVideo
 from PIL import Image
@@ -115,6 +116,11 @@ def test_nfac_video_writes_gif_and_filmstrip(gl, trained, tmp_path, capsys):
     nfac_video([str(run_dir), "--seed", "2", "-o", str(strip), "--size", "80x60", "--frames", "3"])
     with Image.open(strip) as im:
         assert im.size == (3 * 80 + 2 * 4, 60)
+    last = pd.read_parquet(run_dir / "results.parquet").query("seed == 2").iloc[-1]
+    assert (
+        f"in training (exploring), seed 2 ended at episode {last.episode} with {last.steps} "
+        f"steps, best so far {last.best}; the video plays the final actor greedily"
+    ) in capsys.readouterr().out
 
 
 @pytest.mark.parametrize(

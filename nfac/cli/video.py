@@ -23,7 +23,7 @@ import pandas as pd
 if TYPE_CHECKING:
     from nfac.store.policy import Policy
 
-COLUMNS = ["seed", "episode", "steps"]
+COLUMNS = ["seed", "episode", "steps", "best"]
 
 FORMATS = (".gif", ".mp4", ".png")
 EXAMPLES = """examples:
@@ -233,4 +233,20 @@ def main(argv: list[str] | None = None) -> None:
         f"{prog}: {policy.agent} on {policy.world}, seed {seed}: {info['steps']} steps, "
         f"return {info['return']:.3g}{' (terminated)' if info['terminated'] else ''}; "
         f"{len(frames)} frames -> {args.out}"
+    )
+    if (compared := training_line(results, seed)) is not None:
+        print(f"{prog}: {compared}")
+
+
+def training_line(results: pd.DataFrame | None, seed: int) -> str | None:
+    """How the greedy episode compares with the seed's training: the video plays the final
+    actor without exploration, training's best-so-far is the best exploring episode."""
+    rows = None if results is None else results[results.seed == seed]
+    if rows is None or rows.empty:
+        return None
+    last = rows.loc[rows.episode.idxmax()]
+    return (
+        f"in training (exploring), seed {seed} ended at episode {int(last.episode)} with "
+        f"{int(last.steps)} steps, best so far {int(last.best)}; the video plays the final "
+        "actor greedily, without exploration"
     )
