@@ -482,7 +482,7 @@ def test_two_worker_processes_share_a_study_on_a_postgresql_server(tmp_path):
     reason="no PostgreSQL server: NFAC_TEST_POSTGRES_URL is not set (.ci/run installs and starts "
     "one where it runs as root with apt-get, and sets it)",
 )
-def test_a_postgresql_server_that_never_answers_is_an_error_not_a_hang(tmp_path):
+def test_a_statement_a_real_postgresql_server_never_answers_times_out(tmp_path):
     """Another session holds an exclusive lock on Optuna's studies table, so the server takes
     the study's statements and never answers them: storage_timeout makes that an error. The lock
     is released after 120 s whatever happens, so a broken timeout fails the test, not the suite."""
