@@ -42,7 +42,7 @@ class CampaignSpec:
 
 
 SETTINGS = tuple(f.name for f in dataclasses.fields(CampaignSpec))
-OVERRIDE_KEYS = ("agent", "env", "tuned")  # what campaign.overrides.<agent>[-<world>] can set
+OVERRIDE_KEYS = ("agent", "env", "tuned", "tuned_anyway")  # what campaign.overrides.<run> sets
 
 
 class CampaignError(ConfigError):
