@@ -186,9 +186,81 @@ class CaclaConfig(LearnerConfig):
         require(0 < self.beta <= 1, "agent.beta", self.beta, "in (0, 1]")
 
 
-AGENT_CONFIGS: dict[str, type] = {"nfac": NfacConfig, "cacla": CaclaConfig, "random": RandomConfig}
+TRACES = ("one", "is", "retrace", "distance", "distance_min")  # OffnfacConfig.trace
+
+
+@dataclass
+class OffnfacConfig(NfacConfig):
+    """Off-policy NFAC(lambda)-V (the authors' later OffNFAC, docs/nfac-family.md): NFAC's fits
+    on the last ``buffer_episodes`` whole episodes, the critic fitted on lambda-returns whose
+    traces are cut by ``trace``. At buffer_episodes=1, trace=one, lam=0 it is NFAC exactly.
+    The authors' code ships no configuration for it: these defaults are this platform's."""
+
+    NAME: ClassVar[str] = "offnfac"
+    name: str = NAME
+
+    buffer_episodes: int = 5  # K: the last K whole episodes (the original's max_trajectory)
+    lam: float = 0.9  # lambda of the lambda-returns (0: NFAC's one-step targets)
+    # kappa, the trace coefficient of each stored transition: one (plain lambda), is (pi/mu),
+    # retrace (min(1, pi/mu)), distance (1 - |a - pi(s)|/2), distance_min (1 - min(|a - pi(s)|,
+    # |u - pi(s)|)/2); pi is the current actor's exploration policy, mu the one that acted
+    trace: str = "retrace"
+    actor_data: str = "last"  # the actor's fit: NFAC's on the last episode, or "buffer" (kappa-weighted)
+
+    def validate(self) -> None:
+        super().validate()
+        _counts(self, "buffer_episodes")
+        require(0 <= self.lam <= 1, "agent.lam", self.lam, "in [0, 1]")
+        _one_of(self, "trace", TRACES)
+        _one_of(self, "actor_data", ("last", "buffer"))
+
+
+@dataclass
+class PenfacConfig(LearnerConfig):
+    """PeNFAC (Zimmer & Weng 2019, docs/nfac-family.md): on-policy batches of episodes, the critic
+    fitted on lambda-returns by Adam, then the actor by Adam on the sign-of-advantage loss plus an
+    adaptive penalty on its distance to the policy that collected the batch. Defaults: the
+    authors' published configuration (their repository's README), on this platform's networks."""
+
+    NAME: ClassVar[str] = "penfac"
+    name: str = NAME
+
+    sigma: float = 0.2  # the authors' Gaussian noise
+    batch_episodes: int = 5  # update after every this many episodes, on them (update_each_episode)
+    lam: float = 0.9  # lambda of the critic's lambda-returns and of GAE
+    fitted_iterations: int = 10  # critic: targets recomputed this many times (number_fitted_iteration)
+    critic_steps: int = 1  # full-batch Adam steps per fitted iteration (stoch_iter_critic)
+    actor_steps: int = 30  # full-batch Adam steps of the actor per update (stoch_iter_actor)
+    alpha_actor: float = 1e-4  # Adam learning rates (alpha_a, alpha_v)
+    alpha_critic: float = 1e-3
+    adam_beta1: float = 0.0  # the authors' momentum=0: Adam without first-moment averaging
+    adam_beta2: float = 0.999
+    adam_epsilon: float = 1e-8
+    trust_region: bool = True  # the penalty beta * 1/2 |pi_old(s) - pi(s)|^2 (disable_trust_region)
+    beta_target: float = 0.03  # the RMS distance |pi_old - pi| the penalty's weight aims at
+    beta_start: float = 1e-4  # the penalty's weight at the first update (the original's)
+    conserve_beta: bool = True  # carry the weight from one update to the next
+
+    def validate(self) -> None:
+        super().validate()
+        _counts(self, "batch_episodes", "fitted_iterations", "critic_steps", "actor_steps")
+        require(0 <= self.lam <= 1, "agent.lam", self.lam, "in [0, 1]")
+        for name in ("alpha_actor", "alpha_critic", "adam_epsilon", "beta_target", "beta_start"):
+            require(getattr(self, name) > 0, f"agent.{name}", getattr(self, name), "> 0")
+        for name in ("adam_beta1", "adam_beta2"):
+            require(0 <= getattr(self, name) < 1, f"agent.{name}", getattr(self, name), "in [0, 1)")
+
+
+AGENT_CONFIGS: dict[str, type] = {
+    "nfac": NfacConfig,
+    "cacla": CaclaConfig,
+    "random": RandomConfig,
+    "offnfac": OffnfacConfig,
+    "penfac": PenfacConfig,
+}
 AGENTS = tuple(AGENT_CONFIGS)  # the agents' names, as WORLDS holds the worlds'
-AgentConfig = NfacConfig | CaclaConfig | RandomConfig  # one agent's settings
+# one agent's settings
+AgentConfig = NfacConfig | CaclaConfig | RandomConfig | OffnfacConfig | PenfacConfig
 
 
 def agent_config(name: str, **values: Any) -> AgentConfig:

@@ -67,6 +67,7 @@ class PopulationRun:
             explorer(cfg.env.exploration, a.epsilon, a.sigma),
             list(init_rngs),
             list(explore_rngs),
+            cfg.env.exploration,
         )
         self.agent = AGENT_CLASSES[a.name](a, spec)
         everyone = np.arange(n)

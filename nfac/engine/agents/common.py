@@ -65,13 +65,15 @@ class Updates:
 class AgentSpec:
     """What the population hands an agent class besides its config: the width of what agents
     see, the longest episode in decisions, the exploration rule, and each agent's own
-    initialisation and exploration generators (one per agent, in population order)."""
+    initialisation and exploration generators (one per agent, in population order); the
+    exploration rule's name (``EnvConfig.exploration``) for agents that weigh their samples by it."""
 
     obs_dim: int
     capacity: int
     explore: Callable
     init_rngs: list[np.random.Generator]
     explore_rngs: list[np.random.Generator]
+    exploration: str = "gaussian"
 
 
 class Agents:

@@ -30,11 +30,12 @@ PATIENCE = 10  # critic_selection=best: stop after more than this many non-impro
 
 
 class NFAC(Learners):
-    def __init__(self, cfg: NfacConfig, spec: AgentSpec):
+    def __init__(self, cfg: NfacConfig, spec: AgentSpec, episodes: int = 1):
+        """``episodes``: how many whole episodes a fit may hold (1: NFAC's own, on-policy)."""
         super().__init__(cfg, spec)  # busy: from an episode's end to its update's end
-        n, capacity = len(self.busy), spec.capacity
+        n, capacity = len(self.busy), spec.capacity * episodes
         self.init_rngs = spec.init_rngs  # the critic's restarts draw from them too
-        self.buffer = EpisodeBuffer(n, capacity, spec.obs_dim)
+        self.buffer = self._new_buffer(n, spec)
         rules = {
             "error": cfg.error_function,
             "rprop": cfg.rprop,
@@ -57,8 +58,38 @@ class NFAC(Learners):
         self.epochs = np.zeros(n, dtype=np.int64)
 
     # -- acting (Learners.act), and the episode's transitions into the buffer ----------------
+    def _new_buffer(self, n: int, spec: AgentSpec):
+        return EpisodeBuffer(n, spec.capacity, spec.obs_dim)
+
     def observe(self, idx, s, u, a, r, discount, s2, absorbing) -> None:
         self.buffer.add(idx, s, u, a, r, discount, s2, absorbing)
+
+    # -- what the fits see (the off-policy variant, nfac/engine/agents/offnfac.py, changes these)
+    def _actor_batch(self, idx: np.ndarray):
+        """The actor's data: the episode's transitions, and each agent's dataset length."""
+        return self.buffer.batch(idx), self.buffer.length[idx]
+
+    def _critic_batch(self, idx: np.ndarray):
+        return self.buffer.batch(idx), self.buffer.length[idx]
+
+    def _one_step(self, idx: np.ndarray, d) -> torch.Tensor:
+        """r + gamma V(s') (1 - absorbing) with the current critic."""
+        return d["r"] + d["discount"] * self._values(idx, d["s2"]) * (1 - d["absorbing"])
+
+    def _advantages(self, idx: np.ndarray, d) -> torch.Tensor:
+        """delta, with the critic before this update: its sign decides the actor's targets."""
+        return self._one_step(idx, d) - self._values(idx, d["s"])
+
+    def _greedy(self, d) -> torch.Tensor:
+        """Where the executed action is the current actor's own output."""
+        return d["a"] == d["u"]
+
+    def _critic_targets(self, idx: np.ndarray, d) -> torch.Tensor:
+        return self._one_step(idx, d)
+
+    def _forget(self, idx: np.ndarray) -> None:
+        """The update of agents ``idx`` ended: their next episode starts afresh."""
+        self.buffer.clear(idx)
 
     # -- updating ----------------------------------------------------------------------------
     def end_episode(self, idx: np.ndarray) -> None:
@@ -67,10 +98,8 @@ class NFAC(Learners):
             return
         self.busy[idx] = True
         self.epochs[idx] = 0
-        d = self.buffer.batch(idx)
-        v = self._values(idx, d["s"])
-        target = d["r"] + d["discount"] * self._values(idx, d["s2"]) * (1 - d["absorbing"])
-        improved = (target - v) > 0
+        d, lengths = self._actor_batch(idx)
+        improved = self._advantages(idx, d) > 0
         y = torch.where(improved, d["a"], d["u"])
         use = improved | torch.tensor(self.cfg.actor_on_nonpositive)
         self.actor_fit.start(
@@ -78,9 +107,9 @@ class NFAC(Learners):
             d["s"],
             y,
             d["valid"] * use,
-            self.buffer.length[idx],
+            lengths,
             keep_rprop=self.cfg.persist_actor_rprop,
-            own=~improved | (d["a"] == d["u"]),  # toward pi(s) itself: delta <= 0, or greedy
+            own=~improved | self._greedy(d),  # toward pi(s) itself: delta <= 0, or greedy
         )
         self.iteration[idx] = 0
         self.iteration_error[idx] = np.nan
@@ -95,14 +124,14 @@ class NFAC(Learners):
         """Targets from the current critic V_k, then (optionally) a fresh critic to fit V_{k+1}."""
         if len(idx) == 0:
             return
-        d = self.buffer.batch(idx)
-        target = d["r"] + d["discount"] * self._values(idx, d["s2"]) * (1 - d["absorbing"])
+        d, lengths = self._critic_batch(idx)
+        target = self._critic_targets(idx, d)
         if self.cfg.critic_from_scratch:
             self.theta_critic[index_tensor(idx)] = stacked_init(
                 self.critic, [self.init_rngs[i] for i in idx], CRITIC_RESTART_SCALE
             )
         self.iteration[idx] += 1
-        self.critic_fit.start(idx, d["s"], target, d["valid"], self.buffer.length[idx])
+        self.critic_fit.start(idx, d["s"], target, d["valid"], lengths)
 
     def advance_updates(self) -> Updates:
         """One Rprop epoch for every fitting agent; returns the agents whose update ended."""
@@ -152,7 +181,7 @@ class NFAC(Learners):
             self.iteration_error[idx] = self.best_error[idx]
         self.diverged[idx] |= diverged
         self.busy[idx] = False
-        self.buffer.clear(idx)
+        self._forget(idx)
         return Updates(
             idx,
             self.iteration_error[idx].copy(),
