@@ -11,8 +11,10 @@ same exploration around the current actor's output pi(s):
 Densities are exact for both exploration rules of nfac/engine/explore.py. Gaussian: N(u, sigma)
 truncated to [-1, 1]. Epsilon-greedy: the mixture (1 - eps) [a = u] + eps U[-1, 1], whose
 density w.r.t. Lebesgue measure plus its atom is 1 - eps at a greedy action (a = u) and eps / 2
-at an exploratory one; so pi/mu is 1 at an exploratory action, and at a greedy one 1 if
-pi(s) = a exactly, else 0 (pi puts no mass on a point it does not choose).
+at an exploratory one; so pi/mu is 1 at an exploratory action, and at a greedy one 1 if the
+actor that chose it is the current one (then pi(s) = u = a), else 0: a changed actor's pi(s)
+differs from a almost surely, and pi puts no mass on a point it does not choose. (Deciding
+pi(s) = a by recomputing pi(s) would hang on the last bits of two computations of one number.)
 
 The lambda-return of transition t of an episode (its one-step target y_t = r_t + g_t V(s_{t+1})
 (1 - absorbing_t), g_t its bootstrap discount) is G_t = V(s_t) + sum_{n >= t} (prod_{k=t+1..n}
@@ -42,13 +44,20 @@ def behaviour_density(
 
 
 def policy_density(
-    exploration: str, a: np.ndarray, u: np.ndarray, pi: np.ndarray, epsilon: float, sigma: float
+    exploration: str,
+    a: np.ndarray,
+    u: np.ndarray,
+    pi: np.ndarray,
+    same: np.ndarray,
+    epsilon: float,
+    sigma: float,
 ) -> np.ndarray:
     """pi(a|s): the same exploration around the current actor's output ``pi`` (``u``: the greedy
-    action when ``a`` was chosen, which tells a greedy action from an exploratory one)."""
+    action when ``a`` was chosen, which tells a greedy action from an exploratory one; ``same``:
+    where the current actor is the one that chose it)."""
     if exploration == "gaussian":
         return truncated_gaussian_density(a, pi, sigma)
-    return np.where(a == u, (1.0 - epsilon) * (pi == a), epsilon / 2.0)
+    return np.where(a == u, (1.0 - epsilon) * same, epsilon / 2.0)
 
 
 def trace_coefficients(
@@ -58,10 +67,12 @@ def trace_coefficients(
     u: np.ndarray,
     mu: np.ndarray,
     pi: np.ndarray,
+    same: np.ndarray,
     epsilon: float,
     sigma: float,
 ) -> np.ndarray:
-    """kappa of each transition (see the module's docstring)."""
+    """kappa of each transition (see the module's docstring); ``same`` marks the transitions the
+    current actor chose."""
     if trace == "one":
         return np.ones_like(a)
     if trace == "distance":
@@ -69,7 +80,7 @@ def trace_coefficients(
     if trace == "distance_min":
         return 1.0 - np.minimum(np.abs(a - pi), np.abs(u - pi)) / 2.0
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = policy_density(exploration, a, u, pi, epsilon, sigma) / mu
+        ratio = policy_density(exploration, a, u, pi, same, epsilon, sigma) / mu
     ratio = np.where(mu > 0, ratio, 0.0)  # padding (mu 0): never read
     if trace == "is":
         return ratio

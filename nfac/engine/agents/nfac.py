@@ -80,6 +80,10 @@ class NFAC(Learners):
         """delta, with the critic before this update: its sign decides the actor's targets."""
         return self._one_step(idx, d) - self._values(idx, d["s"])
 
+    def _own_outputs(self, idx: np.ndarray, d) -> torch.Tensor:
+        """pi(s) as the actor gives it now: the greedy actions it took in this episode."""
+        return d["u"]
+
     def _greedy(self, d) -> torch.Tensor:
         """Where the executed action is the current actor's own output."""
         return d["a"] == d["u"]
@@ -100,7 +104,7 @@ class NFAC(Learners):
         self.epochs[idx] = 0
         d, lengths = self._actor_batch(idx)
         improved = self._advantages(idx, d) > 0
-        y = torch.where(improved, d["a"], d["u"])
+        y = torch.where(improved, d["a"], self._own_outputs(idx, d))
         use = improved | torch.tensor(self.cfg.actor_on_nonpositive)
         self.actor_fit.start(
             idx,

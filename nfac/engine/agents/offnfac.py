@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from nfac.config import OffnfacConfig
-from nfac.engine.agents.common import AgentSpec
+from nfac.engine.agents.common import AgentSpec, index_tensor
 from nfac.engine.agents.nfac import NFAC
 from nfac.engine.episodes import EpisodeBatch, EpisodeStore
 from nfac.engine.fit import outputs
@@ -34,6 +34,7 @@ class OffNFAC(NFAC):
     def __init__(self, cfg: OffnfacConfig, spec: AgentSpec):
         self.exploration = spec.exploration
         super().__init__(cfg, spec, episodes=cfg.buffer_episodes)
+        self.acted = torch.zeros_like(self.theta_actor)  # the actor that collected the episode
 
     def _new_buffer(self, n: int, spec: AgentSpec) -> EpisodeStore:
         return EpisodeStore(n, self.cfg.buffer_episodes, spec.capacity, spec.obs_dim)
@@ -53,12 +54,20 @@ class OffNFAC(NFAC):
     def _kappa(self, idx: np.ndarray, d: EpisodeBatch) -> np.ndarray:
         """Each sample's trace coefficient w.r.t. the current actor ``[k, W]``."""
         pi = outputs(self.actor, self.theta_actor, idx, d["s"], self._backend)
+        t = index_tensor(idx)
+        unchanged = (self.theta_actor[t] == self.acted[t]).all(dim=1).numpy()
+        same = d["newest"].numpy()[..., 0] & unchanged[:, None]  # chosen by this very actor
         c = self.cfg
         column = lambda name: d[name].numpy()[..., 0]  # noqa: E731
         return trace_coefficients(
             c.trace, self.exploration, column("a"), column("u"), column("mu"),
-            pi.numpy()[..., 0], c.epsilon, c.sigma,
+            pi.numpy()[..., 0], same, c.epsilon, c.sigma,
         )  # fmt: skip
+
+    def end_episode(self, idx: np.ndarray) -> None:
+        if len(idx):
+            self.acted[index_tensor(idx)] = self.theta_actor[index_tensor(idx)]
+        super().end_episode(idx)
 
     def _returns(self, d: EpisodeBatch, y, v, kappa: np.ndarray) -> torch.Tensor:
         """Lambda-returns ``[k, W, 1]`` from one-step targets ``y`` and values ``v``."""
@@ -74,6 +83,11 @@ class OffNFAC(NFAC):
             return self._returns(d, y, v, np.ones(d.episode.shape)) - v
         kappa = self._kappa(idx, d)
         return (self._returns(d, y, v, kappa) - v) * torch.from_numpy(kappa)[..., None]
+
+    def _own_outputs(self, idx: np.ndarray, d: EpisodeBatch) -> torch.Tensor:
+        if self.cfg.actor_data == "last":
+            return d["u"]
+        return outputs(self.actor, self.theta_actor, idx, d["s"], self._backend)  # older: now's pi(s)
 
     def _greedy(self, d: EpisodeBatch) -> torch.Tensor:
         return (d["a"] == d["u"]) & d["newest"]  # older greedy actions are an older actor's
