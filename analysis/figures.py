@@ -21,8 +21,14 @@ from analysis.curves import curve_pairs, curve_rows
 from analysis.spec import HORIZON, EnvSpec, display_name, worlds_in
 
 _PALETTE = sns.color_palette("deep", 10)
-_AGENT_COLOR = {"nfac": _PALETTE[0], "cacla": _PALETTE[3], "random": _PALETTE[7]}
-_SPARE = [_PALETTE[i] for i in (1, 2, 4, 5, 6, 8, 9)]
+_AGENT_COLOR = {
+    "nfac": _PALETTE[0],
+    "cacla": _PALETTE[3],
+    "random": _PALETTE[7],
+    "offnfac": _PALETTE[9],
+    "penfac": _PALETTE[2],
+}
+_SPARE = [_PALETTE[i] for i in (1, 4, 5, 6, 8)]
 _RC = {"svg.hashsalt": "nfac-report"}  # reproducible SVG element ids
 
 

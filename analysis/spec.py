@@ -56,8 +56,14 @@ def worlds_in(envs) -> list[EnvSpec]:
 
 
 # Curves are ordered the same way in every figure and table.
-AGENT_ORDER = ("nfac", "cacla", "random")
-AGENT_NAMES = {"nfac": "NFAC", "cacla": "CACLA", "random": "Random"}
+AGENT_ORDER = ("nfac", "cacla", "random", "offnfac", "penfac")
+AGENT_NAMES = {
+    "nfac": "NFAC",
+    "cacla": "CACLA",
+    "random": "Random",
+    "offnfac": "Off-policy NFAC",
+    "penfac": "PeNFAC",
+}
 
 
 def display_name(label: str) -> str:

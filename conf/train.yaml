@@ -34,7 +34,8 @@ hydra:
 
       Settings (KEY=VALUE; `--cfg job` shows every agent key with its value):
         env=acrobot|cartpole      the world (conf/env/)
-        agent=nfac|cacla|random   the learner (conf/agent/); agent.KEY=VALUE sets one of its keys
+        agent=nfac|cacla|random|offnfac|penfac   the learner (conf/agent/; docs/nfac-family.md)
+                                  agent.KEY=VALUE sets one of its keys
         preset=default|original   this platform's defaults, or the authors' code as it ran
         seed=0                    the population trains seeds seed .. seed + population - 1
         population=16             seeds trained together in this process

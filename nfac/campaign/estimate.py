@@ -22,6 +22,10 @@ COST = {
     "cacla-cartpole": 2.0,
     "random-acrobot": 1.5,
     "random-cartpole": 0.5,
+    "offnfac-cartpole": 80.0,  # NFAC's fits on up to K episodes
+    "offnfac-acrobot": 12.0,
+    "penfac-acrobot": 4.0,  # 40 Adam steps per batch of episodes
+    "penfac-cartpole": 1.0,
 }
 BUDGET = 60.0  # CPU-seconds of the measured sample, by default
 

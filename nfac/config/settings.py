@@ -205,7 +205,9 @@ class OffnfacConfig(NfacConfig):
     # retrace (min(1, pi/mu)), distance (1 - |a - pi(s)|/2), distance_min (1 - min(|a - pi(s)|,
     # |u - pi(s)|)/2); pi is the current actor's exploration policy, mu the one that acted
     trace: str = "retrace"
-    actor_data: str = "last"  # the actor's fit: NFAC's on the last episode, or "buffer" (kappa-weighted)
+    actor_data: str = (
+        "last"  # the actor's fit: NFAC's on the last episode, or "buffer" (kappa-weighted)
+    )
 
     def validate(self) -> None:
         super().validate()
@@ -228,7 +230,9 @@ class PenfacConfig(LearnerConfig):
     sigma: float = 0.2  # the authors' Gaussian noise
     batch_episodes: int = 5  # update after every this many episodes, on them (update_each_episode)
     lam: float = 0.9  # lambda of the critic's lambda-returns and of GAE
-    fitted_iterations: int = 10  # critic: targets recomputed this many times (number_fitted_iteration)
+    fitted_iterations: int = (
+        10  # critic: targets recomputed this many times (number_fitted_iteration)
+    )
     critic_steps: int = 1  # full-batch Adam steps per fitted iteration (stoch_iter_critic)
     actor_steps: int = 30  # full-batch Adam steps of the actor per update (stoch_iter_actor)
     alpha_actor: float = 1e-4  # Adam learning rates (alpha_a, alpha_v)

@@ -89,7 +89,9 @@ class EpisodeStore:
             slot[row, :n] = sl[episode[row, :n]]
         agents = np.asarray(idx)[:, None]
         valid = np.arange(width)[None, :] < total[:, None]
-        data = {name: torch.from_numpy(getattr(self, name)[agents, slot, step]) for name in ("s", "s2")}
+        data = {
+            name: torch.from_numpy(getattr(self, name)[agents, slot, step]) for name in ("s", "s2")
+        }
         for name in FIELDS:
             data[name] = torch.from_numpy(getattr(self, name)[agents, slot, step][..., None])
         data["valid"] = torch.from_numpy(valid[..., None].astype(np.float64))

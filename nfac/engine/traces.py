@@ -90,7 +90,12 @@ def trace_coefficients(
 
 
 def lambda_returns(
-    y: np.ndarray, v: np.ndarray, discount: np.ndarray, kappa: np.ndarray, valid: np.ndarray, lam: float
+    y: np.ndarray,
+    v: np.ndarray,
+    discount: np.ndarray,
+    kappa: np.ndarray,
+    valid: np.ndarray,
+    lam: float,
 ) -> np.ndarray:
     """G ``[..., T]`` for episodes laid out along the last axis (``valid`` marks their
     transitions, from index 0): one-step targets ``y``, values V(s_t) ``v``, bootstrap discounts

@@ -119,7 +119,9 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
             mu = density(cfg, act, explored, u, True)
             s2, r, discount, k, raw, terminated, truncated = hold(env, act, a)
             steps, ret, over = steps + k, ret + raw, terminated or truncated
-            transitions.append((s, [u], [act], [r], [discount], s2, [float(terminated)], mu, explored))
+            transitions.append(
+                (s, [u], [act], [r], [discount], s2, [float(terminated)], mu, explored)
+            )
             s = s2
         measure, goal = episode_measure(cfg.env.name, steps, terminated, truncated)
         best = min(best, measure) if cfg.env.name == "acrobot" else max(best, measure)

@@ -92,7 +92,9 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
             # --- the critic first: fitted iterations, Adam steps toward lambda-returns --------
             for _ in range(a.fitted_iterations):
                 with torch.no_grad():
-                    g, v = map(torch.cat, zip(*(returns(e, critic, a.lam) for e in batch), strict=True))
+                    g, v = map(
+                        torch.cat, zip(*(returns(e, critic, a.lam) for e in batch), strict=True)
+                    )
                     error = (v - g).pow(2).mean().item()
                 for _ in range(a.critic_steps):
                     critic_opt.zero_grad()
@@ -111,10 +113,18 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
                     pi = net(actor, S, True)
                     if step > 0 and a.trust_region:
                         d = (U - pi.detach()).pow(2).mean().sqrt().item()
-                        b = b / 2 if d < a.beta_target / 1.5 else b * 2 if d > a.beta_target * 1.5 else b
+                        b = (
+                            b / 2
+                            if d < a.beta_target / 1.5
+                            else b * 2
+                            if d > a.beta_target * 1.5
+                            else b
+                        )
                         b = min(max(b, 0.01), 20.0)
                     penalty = b if a.trust_region else 0.0
-                    loss = (weight * 0.5 * (A - pi).pow(2)).sum() + penalty * 0.5 * (U - pi).pow(2).sum()
+                    loss = (weight * 0.5 * (A - pi).pow(2)).sum() + penalty * 0.5 * (U - pi).pow(
+                        2
+                    ).sum()
                     actor_opt.zero_grad()
                     loss.backward()
                     actor_opt.step()

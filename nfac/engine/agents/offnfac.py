@@ -87,7 +87,9 @@ class OffNFAC(NFAC):
     def _own_outputs(self, idx: np.ndarray, d: EpisodeBatch) -> torch.Tensor:
         if self.cfg.actor_data == "last":
             return d["u"]
-        return outputs(self.actor, self.theta_actor, idx, d["s"], self._backend)  # older: now's pi(s)
+        return outputs(
+            self.actor, self.theta_actor, idx, d["s"], self._backend
+        )  # older: now's pi(s)
 
     def _greedy(self, d: EpisodeBatch) -> torch.Tensor:
         return (d["a"] == d["u"]) & d["newest"]  # older greedy actions are an older actor's

@@ -13,7 +13,8 @@ Each agent collects ``batch_episodes`` episodes with its current actor, then upd
      then carried over with ``conserve_beta``). An agent with no positive advantage in its batch
      leaves its actor as it is (the original's rule).
 Adam's moments and step counts are each agent's own and persist across updates, as the
-original's solver kept them. Episodes between updates report no fit.
+original's solver kept them. Episodes between updates report no fit. Acting is batched over the
+population; an update runs agent by agent (an update is some 40 small steps, once per batch).
 """
 
 from __future__ import annotations
@@ -53,8 +54,9 @@ class PeNFAC(Learners):
         full = self.store.count(idx) >= self.cfg.batch_episodes
         self.store.keep(idx[~full])
         parts = [Updates.without_fit(idx[~full])]
-        if full.any():
-            parts.append(self._update(idx[full]))
+        # agent by agent, on its own unpadded batch: batched matrix products round differently
+        # with the batch's size and width, and an agent must not depend on the others
+        parts += [self._update(np.array([i])) for i in idx[full]]
         return Updates.concat(parts)
 
     def _returns(self, d: EpisodeBatch, y: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
@@ -80,7 +82,9 @@ class PeNFAC(Learners):
             g = self._returns(d, y, v)
             error = (((v - g) ** 2 * valid).sum(dim=(1, 2)) / size[:, 0, 0]).numpy()
             for _ in range(c.critic_steps):
-                grad = self.critic.gradient(critic, d["s"], lambda out, g=g: (out - g) * valid / size)
+                grad = self.critic.gradient(
+                    critic, d["s"], lambda out, g=g: (out - g) * valid / size
+                )
                 critic = self.critic_adam.step(critic, idx, grad)
         self.theta_critic[t] = critic
 
