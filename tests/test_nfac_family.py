@@ -98,8 +98,8 @@ def test_a_seed_alone_equals_itself_inside_a_population(agent, world, overrides,
     # that acts rounds with the batch's size (as for NFAC and CACLA, tests/test_population.py)
     atol = 0 if backend == "numba" else 1e-9
     for name in ("theta_actor", "theta_critic"):
-        torch.testing.assert_close(getattr(together_run.agent, name)[2],
-                                   getattr(alone_run.agent, name)[0], rtol=0, atol=atol)  # fmt: skip
+        ours, theirs = getattr(together_run.agent, name)[2], getattr(alone_run.agent, name)[0]
+        torch.testing.assert_close(ours, theirs, rtol=0, atol=atol)
 
 
 # --- the engine held to the one-page references -------------------------------------------------
@@ -229,7 +229,7 @@ def test_penfac_updates_every_batch_and_keeps_beta_in_its_range():
     fits = df[df.seed == 4].fitted_iterations.tolist()
     assert fits == [0, 0, 10] * 3  # an update after every third episode
     beta = r.agent.beta
-    assert ((0.01 <= beta) & (beta <= 20)).all() and not np.allclose(beta, 1e-4)
+    assert ((beta >= 0.01) & (beta <= 20)).all() and not np.allclose(beta, 1e-4)
     assert (r.agent.actor_adam.steps == 3 * 30).all() and (r.agent.critic_adam.steps == 30).all()
 
 

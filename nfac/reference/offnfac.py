@@ -60,8 +60,10 @@ def kappas(cfg, ep: dict, pi: torch.Tensor, same: bool) -> torch.Tensor:
     """Each transition's trace coefficient, pi the current actor's outputs on the episode,
     ``same``: whether the current actor is the one that collected it."""
     out = []
-    for a, u, mu, explored, p in zip(ep["A"][:, 0].tolist(), ep["U"][:, 0].tolist(),
-                                     ep["MU"], ep["EXPLORED"], pi[:, 0].tolist(), strict=True):  # fmt: skip
+    actions, greedy, outputs = ep["A"][:, 0].tolist(), ep["U"][:, 0].tolist(), pi[:, 0].tolist()
+    for a, u, mu, explored, p in zip(
+        actions, greedy, ep["MU"], ep["EXPLORED"], outputs, strict=True
+    ):
         trace = cfg.agent.trace
         if trace == "one":
             out.append(1.0)

@@ -4,13 +4,14 @@ A readable specification of what nfac/engine/agents/penfac.py computes for one a
 oracle tests/test_nfac_family.py holds the engine to. Every ``batch_episodes`` episodes, on them
 (collected by one actor), then forgotten:
 
-  critic  ``fitted_iterations`` times: lambda-returns G with the current critic, backward in each
-          episode (G_t = y_t + g_t lambda (G_{t+1} - V(s_{t+1})), y_t = r + g_t V(s') (1 - absorbing)),
-          then ``critic_steps`` Adam steps on 1/2 mean (V(s) - G)^2;
-  actor   A = GAE(lambda) with the fitted critic (G - V); if some A > 0, ``actor_steps`` Adam steps
-          on sum_{A>0} A 1/2 (a - pi(s))^2 + beta sum 1/2 (u - pi(s))^2, u the greedy actions the
-          episodes were collected with; before each step but the first, beta halves if the RMS
-          distance |u - pi(s)| < target/1.5, doubles if > 1.5 target, then is clipped to [0.01, 20].
+  critic  ``fitted_iterations`` times: lambda-returns G with the current critic, backward in
+          each episode (G_t = y_t + g_t lambda (G_{t+1} - V(s_{t+1})), y_t = r + g_t V(s')
+          (1 - absorbing)), then ``critic_steps`` Adam steps on 1/2 mean (V(s) - G)^2;
+  actor   A = GAE(lambda) with the fitted critic (G - V); if some A > 0, ``actor_steps`` Adam
+          steps on sum_{A>0} A 1/2 (a - pi(s))^2 + beta sum 1/2 (u - pi(s))^2, u the greedy
+          actions the episodes were collected with; before each step but the first, beta halves
+          if the RMS distance |u - pi(s)| < target/1.5, doubles if > 1.5 target, then is clipped
+          to [0.01, 20].
 
 Both optimisers are torch's Adam, kept for the whole run. The networks are NFAC's
 (nfac/reference/nfac.py). Covered: every PeNFAC setting; not ``lecun``, ``clip_derivative``,

@@ -66,7 +66,7 @@ class AgentSpec:
     """What the population hands an agent class besides its config: the width of what agents
     see, the longest episode in decisions, the exploration rule, and each agent's own
     initialisation and exploration generators (one per agent, in population order); the
-    exploration rule's name (``EnvConfig.exploration``) for agents that weigh their samples by it."""
+    exploration rule's name (``EnvConfig.exploration``), for agents that weigh samples by it."""
 
     obs_dim: int
     capacity: int
