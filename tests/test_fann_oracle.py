@@ -1,7 +1,8 @@
 """FANN 2.2.0 itself as the oracle of the ``rprop=fann`` fits: the library the original code
 trained with (``libdoublefann``, through ``benchmarks/libfann.py``) and the engine fit the same
 net from the same weights on the same seeded data, and after 1000 epochs every weight is equal,
-bit for bit, on the torch path and on both layouts of the compiled kernel.
+bit for bit, on the torch path and on both layouts of the compiled kernel. Cartpole's nets (4
+inputs) and a 6-input net (the kernel's general-input loops) are compared.
 
 FANN is set up as ``preset=original`` fits: ``FANN_TRAIN_RPROP`` with FANN's own constants, hidden
 units ``FANN_SIGMOID_SYMMETRIC`` at steepness 0.5 (tanh(x / 2)), a linear critic or a tanh actor,
@@ -32,19 +33,29 @@ EPOCHS = 1000
 # the engine's fit paths: torch, and the kernel with each layout forced on every dataset
 PATHS = {"torch": None, "samples": (0, 16), "units": (10**6, 0)}
 KINDS = {"critic": (False, 20), "actor": (True, 5)}  # (tanh output, hidden units): Cartpole's
-# seeded cases: (dataset length, weights' scale): the engine's initial scale on a Cartpole
-# episode, and larger weights on a longer one, which saturate units past the +-0.98 clip
-CASES = [(13, 0.1), (36, 1.0)]
+# seeded cases: (dataset length, weights' scale, inputs): the engine's initial scale on a
+# Cartpole episode, larger weights on a longer one, which saturate units past the +-0.98 clip,
+# and a short dataset of 6 inputs
+CASES = [(13, 0.1, 4), (36, 1.0, 4), (8, 0.5, 6)]
 
 
-def case(kind: str, n: int, scale: float, seed: int = 0):
+@pytest.fixture(autouse=True, scope="module")
+def one_torch_thread():
+    """The torch path's fits on one thread: on a shared machine more threads only spin."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def case(kind: str, n: int, scale: float, inputs: int = 4, seed: int = 0):
     """The net, its initial weights, inputs like Cartpole's states and targets like its fits':
     actions in [-1, 1] for the actor, values up to 1.95 / (1 - 0.95) for the critic."""
     squash, hidden = KINDS[kind]
-    net = MLP(4, hidden, 1, squash_output=squash, clip_derivative=True)
+    net = MLP(inputs, hidden, 1, squash_output=squash, clip_derivative=True)
     rng = np.random.default_rng(seed)
     theta = net.init(rng, scale).numpy()
-    x = rng.normal(size=(n, 4)) * [0.2, 1.0, 0.1, 1.0]
+    x = rng.normal(size=(n, inputs)) * ([0.2, 1.0, 0.1, 1.0] + [0.5] * (inputs - 4))
     y = rng.uniform(-1, 1, n) if squash else rng.uniform(-1, 39, n)
     return net, theta, x, y
 
@@ -98,12 +109,12 @@ def test_the_wrapper_holds_the_engines_net(kind):
     np.testing.assert_allclose(ann.run(x), mine.numpy(), rtol=0, atol=1e-13)
 
 
-@pytest.mark.parametrize("n,scale", CASES)
-@pytest.mark.parametrize("kind,error", itertools.product(KINDS, ["squared", "tanh"]))
+@pytest.mark.parametrize("n,scale,inputs", CASES)
+@pytest.mark.parametrize("kind,error", list(itertools.product(KINDS, ["squared", "tanh"])))
 @pytest.mark.parametrize("path", list(PATHS))
-def test_rprop_fann_fits_equal_fanns_bit_for_bit(path, kind, error, n, scale, monkeypatch):
+def test_rprop_fann_fits_equal_fanns_bit_for_bit(path, kind, error, n, scale, inputs, monkeypatch):
     needs_kernel(path)
-    net, theta, x, y = case(kind, n, scale)
+    net, theta, x, y = case(kind, n, scale, inputs)
     want = fann_fits(net, theta, [(x, y)], error)
     got = engine_fits(net, theta, [(x, y)], error, path, monkeypatch)
     assert not np.array_equal(want, theta)  # the fit moved the weights
@@ -134,4 +145,5 @@ def test_the_saturated_cases_exercise_the_derivative_clip(monkeypatch):
         engine_fits(unclipped, theta, [(x, y)], "squared", "torch", monkeypatch), want
     )
     monkeypatch.setattr(rprop, "FANN_ETA_PLUS", 1.2)
-    assert not np.array_equal(engine_fits(net, theta, [(x, y)], "squared", "torch", monkeypatch), want)
+    ratio_12 = engine_fits(net, theta, [(x, y)], "squared", "torch", monkeypatch)
+    assert not np.array_equal(ratio_12, want)
