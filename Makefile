@@ -33,6 +33,7 @@ bench: $(STAMP)  ## the benchmarks (print ratios; not timed tests)
 	$(BIN)/python benchmarks/bench_envs.py
 	$(BIN)/python benchmarks/bench_train.py
 	$(BIN)/python benchmarks/bench_campaign.py
+	$(BIN)/python benchmarks/bench_fann.py
 
 # The Figure 2 recreation's four studies (issue: Figure 2 at the paper's scale; docs/tuning.md).
 # Each study's journal is committed under studies/, so a rerun on any fresh clone resumes it;

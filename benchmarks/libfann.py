@@ -7,7 +7,8 @@ or ``FANN_SIGMOID_SYMMETRIC`` at steepness 1 (tanh, an actor), trained by ``FANN
 with FANN's own defaults for its constants. Its weights are read and written in the engine's
 flat layout (``nfac.engine.nets.MLP.unpack``: W1 [in, H], b1 [H], W2 [H], b2), so one parameter
 vector starts both. ``train_epoch`` is one ``fann_train_epoch``: FANN's own C loop over the
-samples, then one Rprop step; there is no stopping rule (the caller counts epochs).
+samples, then one Rprop step; there is no stopping rule (the caller counts epochs). ``train`` runs
+many such epochs in FANN's C loop (``fann_train_on_data``), for timing without ctypes calls.
 
 Used by ``tests/test_fann_oracle.py`` (the engine's fits against FANN's, weight for weight) and
 ``benchmarks/bench_fann.py`` (their speed). ``load()`` returns None where the library is absent.
@@ -27,7 +28,11 @@ HIDDEN_STEEPNESS = 0.5  # tanh(x / 2): the engine's hidden unit without LeCun's 
 
 
 class Connection(ctypes.Structure):  # struct fann_connection, fann_type = double
-    _fields_ = [("from_neuron", ctypes.c_uint), ("to_neuron", ctypes.c_uint), ("weight", ctypes.c_double)]  # fmt: skip
+    _fields_ = [
+        ("from_neuron", ctypes.c_uint),
+        ("to_neuron", ctypes.c_uint),
+        ("weight", ctypes.c_double),
+    ]
 
 
 _LIB: list = []
@@ -53,6 +58,7 @@ def load() -> ctypes.CDLL | None:
                 "fann_get_connection_array": (None, [ann, ctypes.POINTER(Connection)]),
                 "fann_set_weight_array": (None, [ann, ctypes.POINTER(Connection), uint]),
                 "fann_train_epoch": (ctypes.c_float, [ann, data]),
+                "fann_train_on_data": (None, [ann, data, uint, uint, ctypes.c_float]),
                 "fann_run": (ctypes.POINTER(dbl), [ann, ctypes.POINTER(dbl)]),
                 "fann_create_train": (data, [uint, uint, uint]),
                 "fann_destroy_train": (None, [data]),
@@ -114,7 +120,9 @@ class Net:
         # neurons are numbered layer by layer, each layer's bias neuron last: inputs 0..in-1,
         # bias in; hidden in+1..in+H, bias in+H+1; the output in+H+2. The engine's position
         # of each connection's weight:
-        self._position = np.array([self._flat(c.from_neuron, c.to_neuron) for c in self._connections])
+        self._position = np.array(
+            [self._flat(c.from_neuron, c.to_neuron) for c in self._connections]
+        )
         assert sorted(self._position) == list(range(self.size))
 
     def _flat(self, source: int, target: int) -> int:
@@ -141,6 +149,11 @@ class Net:
     def train_epoch(self, data: Data) -> float:
         """One ``fann_train_epoch``: FANN's MSE (a float) of the epoch, after its Rprop step."""
         return self.lib.fann_train_epoch(self.ptr, data.ptr)
+
+    def train(self, data: Data, epochs: int) -> None:
+        """``epochs`` epochs in FANN's own C loop (``fann_train_on_data``: ``fann_train_epoch``
+        until the MSE is 0, which it never is here, with no reports)."""
+        self.lib.fann_train_on_data(self.ptr, data.ptr, epochs, 0, 0.0)
 
     def run(self, x: np.ndarray) -> np.ndarray:
         """The outputs on ``x [N, in]`` (``fann_run``)."""

@@ -279,7 +279,7 @@ if AVAILABLE:
         activations are ``s [n, hp]``. Parameters and gradient are padded rows, ``tp, gp [ni +
         3, hp]``: W1's rows, b1, W2, then b2 alone (``fit_agents`` keeps the padding at 0, so a
         padded unit adds exact zeros to the output; its gradient is never used). ``w [3, T hp]``,
-        ``rows [5, T]`` and ``pw [2, hp]`` are scratch. Per-unit gradient sums run over the
+        ``rows [5, T]`` and ``pw [3, hp]`` are scratch. Per-unit gradient sums run over the
         samples in order."""
         squash, clipped = opts & SQUASH, opts & CLIPPED
         tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
@@ -287,7 +287,7 @@ if AVAILABLE:
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
         w1, b1, w2r = tp[:ni], tp[ni], tp[ni + 1]
         gw1, gb1, gw2 = gp[:ni], gp[ni], gp[ni + 1]
-        w2, w2s = pw[0], pw[1]
+        w2, w2s, gzr = pw[0], pw[1], pw[2]
         acc = 0.0
         for j in range(hp):
             w2[j] = w2r[j] * (2.0 * gain)
@@ -351,15 +351,20 @@ if AVAILABLE:
                     gw1[1, j] += x1 * gz
                     gw1[2, j] += x2 * gz
                     gw1[3, j] += x3 * gz
-            else:
+            else:  # dL/dz into a row first, then one loop over the units per input (an
+                # inner loop over the inputs would keep the units out of the SIMD lanes)
                 for j in range(hp):
                     sv = sr[j]
                     sc = min(max(sv, lo), hi)
                     gz = gt * w2s[j] * (sc - sc * sc)
                     gw2[j] += sv * gt
                     gb1[j] += gz
-                    for i in range(ni):
-                        gw1[i, j] += xp[t, i] * gz
+                    gzr[j] = gz
+                for i in range(ni):
+                    xi = xp[t, i]
+                    gwi = gw1[i]
+                    for j in range(hp):
+                        gwi[j] += xi * gzr[j]
         for j in range(hp):
             gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
         gp[ni + 2, 0] = gb2
@@ -424,7 +429,7 @@ if AVAILABLE:
         w = np.zeros((3 * nh + 4) * cap)
         hp = -(-nh // VECTOR) * VECTOR
         short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
-        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((2, hp))
+        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((3, hp))
         dp = (ni + 3) * hp  # padded parameter rows
         tp, sp, vp, gp = np.zeros(dp), np.zeros(dp), np.zeros(dp), np.zeros(dp)
         xt, yt, wt = np.zeros((ni, cap)), np.zeros((no, cap)), np.zeros(cap)
