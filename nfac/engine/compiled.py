@@ -114,24 +114,22 @@ if AVAILABLE:
         out, row1 = w[3 * big : 3 * big + n], w[3 * big + cap : 3 * big + cap + n]
         row2, row3 = w[3 * big + 2 * cap : 3 * big + 2 * cap + n], w[3 * big + 3 * cap :]
         for j in range(nh):
-            zj = z[j * n : (j + 1) * n]
+            base = j * n  # offsets, not slices: a slice costs as much as a short loop
             bj = theta[a + j]
             if ni == 4 and not lecun:  # both worlds: one fused pass
                 w0, w1, w2, w3 = theta[j], theta[nh + j], theta[2 * nh + j], theta[3 * nh + j]
-                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
                 for t in range(n):
-                    zj[t] = bj + w0 * x0[t] + w1 * x1[t] + w2 * x2[t] + w3 * x3[t]
+                    z[base + t] = bj + w0 * xt[0, t] + w1 * xt[1, t] + w2 * xt[2, t] + w3 * xt[3, t]
                 continue
             for t in range(n):
-                zj[t] = bj
+                z[base + t] = bj
             for i in range(ni):
                 wij = theta[i * nh + j]
-                xi = xt[i]
                 for t in range(n):
-                    zj[t] += wij * xi[t]
+                    z[base + t] += wij * xt[i, t]
             if lecun:
                 for t in range(n):
-                    zj[t] *= slope
+                    z[base + t] *= slope
         _sigmoid(z, kb.view(np.int64), kb, s, nh * n)  # (z apart from s: aliasing would not
         acc = 0.0  # vectorise)
         for j in range(nh):
@@ -141,9 +139,9 @@ if AVAILABLE:
             out[t] = bias
         for j in range(nh):
             w2 = theta[b + j] * (2.0 * gain)
-            sj = s[j * n : (j + 1) * n]
+            base = j * n
             for t in range(n):
-                out[t] += sj[t] * w2
+                out[t] += s[base + t] * w2
         if opts & SQUASH:
             row3 = row3[:n]
             for t in range(n):
@@ -213,35 +211,34 @@ if AVAILABLE:
             gb2 += g[t]
         grad[c] = gb2
         for j in range(nh):
-            sj = s[j * n : (j + 1) * n]
+            base = j * n
             acc = 0.0
             for t in range(n):
-                acc += sj[t] * g[t]
+                acc += s[base + t] * g[t]
             grad[b + j] = acc * (2 * gain) - gb2 * gain  # h^T g
         # hidden layer: dL/dz = sum_o g_o (2A W2) * k s (1 - s), clipped s in [0.01, 0.99]
         lo, hi = (1.0 - CLIP) / 2, (1.0 + CLIP) / 2
         for j in range(nh):
-            sj = s[j * n : (j + 1) * n]
+            base = j * n
             if ni == 4 and not lecun:  # both worlds: one fused pass
                 w2 = theta[b + j] * 2.0
-                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
                 a0 = a1 = a2 = a3 = ab = 0.0
                 if clipped:
                     for t in range(n):
-                        sc = min(max(sj[t], lo), hi)
+                        sc = min(max(s[base + t], lo), hi)
                         gzt = g[t] * w2 * (sc - sc * sc)
-                        a0 += x0[t] * gzt
-                        a1 += x1[t] * gzt
-                        a2 += x2[t] * gzt
-                        a3 += x3[t] * gzt
+                        a0 += xt[0, t] * gzt
+                        a1 += xt[1, t] * gzt
+                        a2 += xt[2, t] * gzt
+                        a3 += xt[3, t] * gzt
                         ab += gzt
                 else:
                     for t in range(n):
-                        gzt = g[t] * w2 * (sj[t] - sj[t] * sj[t])
-                        a0 += x0[t] * gzt
-                        a1 += x1[t] * gzt
-                        a2 += x2[t] * gzt
-                        a3 += x3[t] * gzt
+                        gzt = g[t] * w2 * (s[base + t] - s[base + t] * s[base + t])
+                        a0 += xt[0, t] * gzt
+                        a1 += xt[1, t] * gzt
+                        a2 += xt[2, t] * gzt
+                        a3 += xt[3, t] * gzt
                         ab += gzt
                 grad[j], grad[nh + j], grad[2 * nh + j], grad[3 * nh + j] = a0, a1, a2, a3
                 grad[a + j] = ab
@@ -251,11 +248,11 @@ if AVAILABLE:
                 gz[t] = g[t] * w2
             if clipped:
                 for t in range(n):
-                    sc = min(max(sj[t], lo), hi)
+                    sc = min(max(s[base + t], lo), hi)
                     gz[t] *= sc - sc * sc
             else:
                 for t in range(n):
-                    gz[t] *= sj[t] - sj[t] * sj[t]
+                    gz[t] *= s[base + t] - s[base + t] * s[base + t]
             if lecun:
                 for t in range(n):
                     gz[t] *= slope
@@ -297,28 +294,30 @@ if AVAILABLE:
         z, sg, kb = w[0], w[1], w[2]
         out, g, row1, row2, row3 = rows[0], rows[1], rows[2], rows[3], rows[4, :n]
         for t in range(n):
-            zr = z[t * hp : (t + 1) * hp]
+            base = t * hp  # offsets, not slices (as _forward's)
             if ni == 4:  # both worlds
                 x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
                 for j in range(hp):
-                    zr[j] = (
+                    z[base + j] = (
                         b1[j] + x0 * w1[0, j] + x1 * w1[1, j] + x2 * w1[2, j] + x3 * w1[3, j]
                     ) * slope  # slope 1 without LeCun units: exact
-            else:
+            else:  # b1 + x W1, input by input (one loop per input: the units in the lanes)
+                x0 = xp[t, 0]
                 for j in range(hp):
-                    zr[j] = b1[j]
-                for i in range(ni):
+                    z[base + j] = b1[j] + x0 * w1[0, j]
+                for i in range(1, ni):
                     xi = xp[t, i]
                     for j in range(hp):
-                        zr[j] += xi * w1[i, j]
-                for j in range(hp):
-                    zr[j] *= slope
+                        z[base + j] += xi * w1[i, j]
+                if lecun:
+                    for j in range(hp):
+                        z[base + j] *= slope
         _sigmoid(z, kb.view(np.int64), kb, sg, n * hp)
         for t in range(n):
-            sr = sg[t * hp : (t + 1) * hp]
+            base = t * hp
             o = 0.0
             for j in range(hp):
-                o += sr[j] * w2[j]
+                o += sg[base + j] * w2[j]
             out[t] = bias + o
         if squash:
             for t in range(n):
@@ -338,11 +337,11 @@ if AVAILABLE:
                 gw1[i, j] = 0.0
         for t in range(n):
             gt = g[t]
-            sr = sg[t * hp : (t + 1) * hp]
+            base = t * hp
             if ni == 4:
                 x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
                 for j in range(hp):
-                    sv = sr[j]
+                    sv = sg[base + j]
                     sc = min(max(sv, lo), hi)
                     gz = gt * w2s[j] * (sc - sc * sc)
                     gw2[j] += sv * gt
@@ -354,7 +353,7 @@ if AVAILABLE:
             else:  # dL/dz into a row first, then one loop over the units per input (an
                 # inner loop over the inputs would keep the units out of the SIMD lanes)
                 for j in range(hp):
-                    sv = sr[j]
+                    sv = sg[base + j]
                     sc = min(max(sv, lo), hi)
                     gz = gt * w2s[j] * (sc - sc * sc)
                     gw2[j] += sv * gt
@@ -362,9 +361,8 @@ if AVAILABLE:
                     gzr[j] = gz
                 for i in range(ni):
                     xi = xp[t, i]
-                    gwi = gw1[i]
                     for j in range(hp):
-                        gwi[j] += xi * gzr[j]
+                        gw1[i, j] += xi * gzr[j]
         for j in range(hp):
             gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
         gp[ni + 2, 0] = gb2
