@@ -49,7 +49,7 @@ AVAILABLE = numba is not None
 
 if AVAILABLE:
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _sigmoid(v, k, bits, out, h):
         """out[j] = 1 / (1 + exp(-v[j])) for j < h, in loops that vectorise: Cody-Waite
         reduction x = n ln2 + r, |r| <= ln2 / 2, Cephes' rational exp(r) = (Q + rP) / (Q - rP)
@@ -72,7 +72,7 @@ if AVAILABLE:
         for j in range(h):
             out[j] = v[j] / (v[j] + out[j] * bits[j])
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _log(v, ex, n):
         """v[t] = log(v[t]) for t < n, positive normal numbers, in loops that vectorise (a libm
         call per sample does not): v = m 2^e with m in [sqrt(1/2), sqrt(2)), then fdlibm's
@@ -96,7 +96,7 @@ if AVAILABLE:
             half = 0.5 * f * f
             v[t] = e * LN2_HI - ((half - (s * (half + r) + e * LN2_LO)) - f)
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _forward(xt, n, theta, ni, nh, opts, w):
         """The network's output on ``n`` samples ``xt [ni, T]``, one output: s = sigmoid(k (x W1
         + b1)), y = s (2A W2) + (b2 - A sum W2), then tanh(y) = 2 sigmoid(2y) - 1 for a
@@ -151,7 +151,7 @@ if AVAILABLE:
                 out[t] = 2.0 * row2[t] - 1.0
         return s, out, row1, row2
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _output_gradient(y, out, wt, g, n, squash, clipped, tanh_error, r1, r2):
         """The output's error on ``n`` samples, both layouts' way: returns the weighted squared
         error and leaves in ``g`` d loss / d output times the output's derivative (FANN's tanh
@@ -180,7 +180,7 @@ if AVAILABLE:
             g[t] = gt
         return sq
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _epoch_one(xt, yt, wt, n, size, theta, grad, ni, nh, no, opts, mse_scale, w):
         """One epoch's MSE (at ``theta``) and gradient (into ``grad``) of one agent whose ``n``
         samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]`` (one
@@ -196,7 +196,7 @@ if AVAILABLE:
         _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts)
         return sq / size * mse_scale
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts):
         """The gradient (into ``grad``) of a loss whose derivative w.r.t. the output's input is
         ``g [n]`` (the output's derivative included), from the activations ``s`` of
@@ -267,7 +267,7 @@ if AVAILABLE:
                 acc += gz[t]
             grad[a + j] = acc
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _epoch_lanes(xp, yt, wt, n, size, tp, gp, ni, nh, hp, opts, mse_scale, w, rows, pw):
         """``_epoch_one`` for short datasets (``n`` under ``LANES_BELOW``), its loops running over
         the hidden units instead of the samples: a loop over 30 samples is mostly set-up and
@@ -282,14 +282,12 @@ if AVAILABLE:
         tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
         gain = math.sqrt(3.0) if lecun else 1.0
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
-        w1, b1, w2r = tp[:ni], tp[ni], tp[ni + 1]
-        gw1, gb1, gw2 = gp[:ni], gp[ni], gp[ni + 1]
         w2, w2s, gzr = pw[0], pw[1], pw[2]
         acc = 0.0
         for j in range(hp):
-            w2[j] = w2r[j] * (2.0 * gain)
+            w2[j] = tp[ni + 1, j] * (2.0 * gain)
             w2s[j] = w2[j] * slope
-            acc += w2r[j]
+            acc += tp[ni + 1, j]
         bias = tp[ni + 2, 0] - gain * acc
         z, sg, kb = w[0], w[1], w[2]
         out, g, row1, row2, row3 = rows[0], rows[1], rows[2], rows[3], rows[4, :n]
@@ -299,16 +297,16 @@ if AVAILABLE:
                 x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
                 for j in range(hp):
                     z[base + j] = (
-                        b1[j] + x0 * w1[0, j] + x1 * w1[1, j] + x2 * w1[2, j] + x3 * w1[3, j]
+                        tp[ni, j] + x0 * tp[0, j] + x1 * tp[1, j] + x2 * tp[2, j] + x3 * tp[3, j]
                     ) * slope  # slope 1 without LeCun units: exact
             else:  # b1 + x W1, input by input (one loop per input: the units in the lanes)
                 x0 = xp[t, 0]
                 for j in range(hp):
-                    z[base + j] = b1[j] + x0 * w1[0, j]
+                    z[base + j] = tp[ni, j] + x0 * tp[0, j]
                 for i in range(1, ni):
                     xi = xp[t, i]
                     for j in range(hp):
-                        z[base + j] += xi * w1[i, j]
+                        z[base + j] += xi * tp[i, j]
                 if lecun:
                     for j in range(hp):
                         z[base + j] *= slope
@@ -331,10 +329,10 @@ if AVAILABLE:
             gb2 += g[t]
         lo, hi = ((1.0 - CLIP) / 2, (1.0 + CLIP) / 2) if clipped else (-np.inf, np.inf)
         for j in range(hp):
-            gb1[j] = 0.0
-            gw2[j] = 0.0
+            gp[ni, j] = 0.0
+            gp[ni + 1, j] = 0.0
             for i in range(ni):
-                gw1[i, j] = 0.0
+                gp[i, j] = 0.0
         for t in range(n):
             gt = g[t]
             base = t * hp
@@ -344,31 +342,31 @@ if AVAILABLE:
                     sv = sg[base + j]
                     sc = min(max(sv, lo), hi)
                     gz = gt * w2s[j] * (sc - sc * sc)
-                    gw2[j] += sv * gt
-                    gb1[j] += gz
-                    gw1[0, j] += x0 * gz
-                    gw1[1, j] += x1 * gz
-                    gw1[2, j] += x2 * gz
-                    gw1[3, j] += x3 * gz
+                    gp[ni + 1, j] += sv * gt
+                    gp[ni, j] += gz
+                    gp[0, j] += x0 * gz
+                    gp[1, j] += x1 * gz
+                    gp[2, j] += x2 * gz
+                    gp[3, j] += x3 * gz
             else:  # dL/dz into a row first, then one loop over the units per input (an
                 # inner loop over the inputs would keep the units out of the SIMD lanes)
                 for j in range(hp):
                     sv = sg[base + j]
                     sc = min(max(sv, lo), hi)
                     gz = gt * w2s[j] * (sc - sc * sc)
-                    gw2[j] += sv * gt
-                    gb1[j] += gz
+                    gp[ni + 1, j] += sv * gt
+                    gp[ni, j] += gz
                     gzr[j] = gz
                 for i in range(ni):
                     xi = xp[t, i]
                     for j in range(hp):
-                        gw1[i, j] += xi * gzr[j]
+                        gp[i, j] += xi * gzr[j]
         for j in range(hp):
-            gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
+            gp[ni + 1, j] = gp[ni + 1, j] * (2 * gain) - gb2 * gain  # h^T g
         gp[ni + 2, 0] = gb2
         return sq / size * mse_scale
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _rprop(theta, grad, step, prev, fann):
         """One Rprop step on every weight, written with selects (no branches) so it vectorises:
         FANN's variant (``fann``) or iRprop-, exactly as ``nfac.engine.rprop`` states them."""
