@@ -43,6 +43,9 @@ VECTOR = 4
 SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
 
 _FLAGS = {"reassoc", "contract", "nsz"}  # no nnan/ninf: divergence must stay visible
+# The passes are inlined into the fit (inline="always"), and their loops index rows by offset
+# rather than slicing: at 8-13 samples an epoch is mostly fixed cost, and a call with array
+# arguments or a slice costs as much as a short loop (benchmarks/RESULTS.md, against FANN).
 
 AVAILABLE = numba is not None
 
@@ -282,40 +285,42 @@ if AVAILABLE:
         tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
         gain = math.sqrt(3.0) if lecun else 1.0
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
+        w1, b1, w2r = tp[:ni], tp[ni], tp[ni + 1]
+        gw1, gb1, gw2 = gp[:ni], gp[ni], gp[ni + 1]
         w2, w2s, gzr = pw[0], pw[1], pw[2]
         acc = 0.0
         for j in range(hp):
-            w2[j] = tp[ni + 1, j] * (2.0 * gain)
+            w2[j] = w2r[j] * (2.0 * gain)
             w2s[j] = w2[j] * slope
-            acc += tp[ni + 1, j]
+            acc += w2r[j]
         bias = tp[ni + 2, 0] - gain * acc
         z, sg, kb = w[0], w[1], w[2]
         out, g, row1, row2, row3 = rows[0], rows[1], rows[2], rows[3], rows[4, :n]
         for t in range(n):
-            base = t * hp  # offsets, not slices (as _forward's)
+            zr = z[t * hp : (t + 1) * hp]
             if ni == 4:  # both worlds
                 x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
                 for j in range(hp):
-                    z[base + j] = (
-                        tp[ni, j] + x0 * tp[0, j] + x1 * tp[1, j] + x2 * tp[2, j] + x3 * tp[3, j]
+                    zr[j] = (
+                        b1[j] + x0 * w1[0, j] + x1 * w1[1, j] + x2 * w1[2, j] + x3 * w1[3, j]
                     ) * slope  # slope 1 without LeCun units: exact
             else:  # b1 + x W1, input by input (one loop per input: the units in the lanes)
                 x0 = xp[t, 0]
                 for j in range(hp):
-                    z[base + j] = tp[ni, j] + x0 * tp[0, j]
+                    zr[j] = b1[j] + x0 * w1[0, j]
                 for i in range(1, ni):
                     xi = xp[t, i]
                     for j in range(hp):
-                        z[base + j] += xi * tp[i, j]
+                        zr[j] += xi * w1[i, j]
                 if lecun:
                     for j in range(hp):
-                        z[base + j] *= slope
+                        zr[j] *= slope
         _sigmoid(z, kb.view(np.int64), kb, sg, n * hp)
         for t in range(n):
-            base = t * hp
+            sr = sg[t * hp : (t + 1) * hp]
             o = 0.0
             for j in range(hp):
-                o += sg[base + j] * w2[j]
+                o += sr[j] * w2[j]
             out[t] = bias + o
         if squash:
             for t in range(n):
@@ -329,40 +334,40 @@ if AVAILABLE:
             gb2 += g[t]
         lo, hi = ((1.0 - CLIP) / 2, (1.0 + CLIP) / 2) if clipped else (-np.inf, np.inf)
         for j in range(hp):
-            gp[ni, j] = 0.0
-            gp[ni + 1, j] = 0.0
+            gb1[j] = 0.0
+            gw2[j] = 0.0
             for i in range(ni):
-                gp[i, j] = 0.0
+                gw1[i, j] = 0.0
         for t in range(n):
             gt = g[t]
-            base = t * hp
+            sr = sg[t * hp : (t + 1) * hp]
             if ni == 4:
                 x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
                 for j in range(hp):
-                    sv = sg[base + j]
+                    sv = sr[j]
                     sc = min(max(sv, lo), hi)
                     gz = gt * w2s[j] * (sc - sc * sc)
-                    gp[ni + 1, j] += sv * gt
-                    gp[ni, j] += gz
-                    gp[0, j] += x0 * gz
-                    gp[1, j] += x1 * gz
-                    gp[2, j] += x2 * gz
-                    gp[3, j] += x3 * gz
+                    gw2[j] += sv * gt
+                    gb1[j] += gz
+                    gw1[0, j] += x0 * gz
+                    gw1[1, j] += x1 * gz
+                    gw1[2, j] += x2 * gz
+                    gw1[3, j] += x3 * gz
             else:  # dL/dz into a row first, then one loop over the units per input (an
                 # inner loop over the inputs would keep the units out of the SIMD lanes)
                 for j in range(hp):
-                    sv = sg[base + j]
+                    sv = sr[j]
                     sc = min(max(sv, lo), hi)
                     gz = gt * w2s[j] * (sc - sc * sc)
-                    gp[ni + 1, j] += sv * gt
-                    gp[ni, j] += gz
+                    gw2[j] += sv * gt
+                    gb1[j] += gz
                     gzr[j] = gz
                 for i in range(ni):
                     xi = xp[t, i]
                     for j in range(hp):
-                        gp[i, j] += xi * gzr[j]
+                        gw1[i, j] += xi * gzr[j]
         for j in range(hp):
-            gp[ni + 1, j] = gp[ni + 1, j] * (2 * gain) - gb2 * gain  # h^T g
+            gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
         gp[ni + 2, 0] = gb2
         return sq / size * mse_scale
 
