@@ -43,13 +43,16 @@ VECTOR = 4
 SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
 
 _FLAGS = {"reassoc", "contract", "nsz"}  # no nnan/ninf: divergence must stay visible
+# The passes are inlined into the fit (inline="always"), and their loops index rows by offset
+# rather than slicing: at 8-13 samples an epoch is mostly fixed cost, and a call with array
+# arguments or a slice costs as much as a short loop (benchmarks/RESULTS.md, against FANN).
 
 AVAILABLE = numba is not None
 
 
 if AVAILABLE:
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _sigmoid(v, k, bits, out, h):
         """out[j] = 1 / (1 + exp(-v[j])) for j < h, in loops that vectorise: Cody-Waite
         reduction x = n ln2 + r, |r| <= ln2 / 2, Cephes' rational exp(r) = (Q + rP) / (Q - rP)
@@ -72,7 +75,7 @@ if AVAILABLE:
         for j in range(h):
             out[j] = v[j] / (v[j] + out[j] * bits[j])
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _log(v, ex, n):
         """v[t] = log(v[t]) for t < n, positive normal numbers, in loops that vectorise (a libm
         call per sample does not): v = m 2^e with m in [sqrt(1/2), sqrt(2)), then fdlibm's
@@ -96,7 +99,7 @@ if AVAILABLE:
             half = 0.5 * f * f
             v[t] = e * LN2_HI - ((half - (s * (half + r) + e * LN2_LO)) - f)
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _forward(xt, n, theta, ni, nh, opts, w):
         """The network's output on ``n`` samples ``xt [ni, T]``, one output: s = sigmoid(k (x W1
         + b1)), y = s (2A W2) + (b2 - A sum W2), then tanh(y) = 2 sigmoid(2y) - 1 for a
@@ -114,24 +117,22 @@ if AVAILABLE:
         out, row1 = w[3 * big : 3 * big + n], w[3 * big + cap : 3 * big + cap + n]
         row2, row3 = w[3 * big + 2 * cap : 3 * big + 2 * cap + n], w[3 * big + 3 * cap :]
         for j in range(nh):
-            zj = z[j * n : (j + 1) * n]
+            base = j * n  # offsets, not slices: a slice costs as much as a short loop
             bj = theta[a + j]
             if ni == 4 and not lecun:  # both worlds: one fused pass
                 w0, w1, w2, w3 = theta[j], theta[nh + j], theta[2 * nh + j], theta[3 * nh + j]
-                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
                 for t in range(n):
-                    zj[t] = bj + w0 * x0[t] + w1 * x1[t] + w2 * x2[t] + w3 * x3[t]
+                    z[base + t] = bj + w0 * xt[0, t] + w1 * xt[1, t] + w2 * xt[2, t] + w3 * xt[3, t]
                 continue
             for t in range(n):
-                zj[t] = bj
+                z[base + t] = bj
             for i in range(ni):
                 wij = theta[i * nh + j]
-                xi = xt[i]
                 for t in range(n):
-                    zj[t] += wij * xi[t]
+                    z[base + t] += wij * xt[i, t]
             if lecun:
                 for t in range(n):
-                    zj[t] *= slope
+                    z[base + t] *= slope
         _sigmoid(z, kb.view(np.int64), kb, s, nh * n)  # (z apart from s: aliasing would not
         acc = 0.0  # vectorise)
         for j in range(nh):
@@ -141,9 +142,9 @@ if AVAILABLE:
             out[t] = bias
         for j in range(nh):
             w2 = theta[b + j] * (2.0 * gain)
-            sj = s[j * n : (j + 1) * n]
+            base = j * n
             for t in range(n):
-                out[t] += sj[t] * w2
+                out[t] += s[base + t] * w2
         if opts & SQUASH:
             row3 = row3[:n]
             for t in range(n):
@@ -153,7 +154,7 @@ if AVAILABLE:
                 out[t] = 2.0 * row2[t] - 1.0
         return s, out, row1, row2
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _output_gradient(y, out, wt, g, n, squash, clipped, tanh_error, r1, r2):
         """The output's error on ``n`` samples, both layouts' way: returns the weighted squared
         error and leaves in ``g`` d loss / d output times the output's derivative (FANN's tanh
@@ -182,7 +183,7 @@ if AVAILABLE:
             g[t] = gt
         return sq
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _epoch_one(xt, yt, wt, n, size, theta, grad, ni, nh, no, opts, mse_scale, w):
         """One epoch's MSE (at ``theta``) and gradient (into ``grad``) of one agent whose ``n``
         samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]`` (one
@@ -198,7 +199,7 @@ if AVAILABLE:
         _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts)
         return sq / size * mse_scale
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts):
         """The gradient (into ``grad``) of a loss whose derivative w.r.t. the output's input is
         ``g [n]`` (the output's derivative included), from the activations ``s`` of
@@ -213,35 +214,34 @@ if AVAILABLE:
             gb2 += g[t]
         grad[c] = gb2
         for j in range(nh):
-            sj = s[j * n : (j + 1) * n]
+            base = j * n
             acc = 0.0
             for t in range(n):
-                acc += sj[t] * g[t]
+                acc += s[base + t] * g[t]
             grad[b + j] = acc * (2 * gain) - gb2 * gain  # h^T g
         # hidden layer: dL/dz = sum_o g_o (2A W2) * k s (1 - s), clipped s in [0.01, 0.99]
         lo, hi = (1.0 - CLIP) / 2, (1.0 + CLIP) / 2
         for j in range(nh):
-            sj = s[j * n : (j + 1) * n]
+            base = j * n
             if ni == 4 and not lecun:  # both worlds: one fused pass
                 w2 = theta[b + j] * 2.0
-                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
                 a0 = a1 = a2 = a3 = ab = 0.0
                 if clipped:
                     for t in range(n):
-                        sc = min(max(sj[t], lo), hi)
+                        sc = min(max(s[base + t], lo), hi)
                         gzt = g[t] * w2 * (sc - sc * sc)
-                        a0 += x0[t] * gzt
-                        a1 += x1[t] * gzt
-                        a2 += x2[t] * gzt
-                        a3 += x3[t] * gzt
+                        a0 += xt[0, t] * gzt
+                        a1 += xt[1, t] * gzt
+                        a2 += xt[2, t] * gzt
+                        a3 += xt[3, t] * gzt
                         ab += gzt
                 else:
                     for t in range(n):
-                        gzt = g[t] * w2 * (sj[t] - sj[t] * sj[t])
-                        a0 += x0[t] * gzt
-                        a1 += x1[t] * gzt
-                        a2 += x2[t] * gzt
-                        a3 += x3[t] * gzt
+                        gzt = g[t] * w2 * (s[base + t] - s[base + t] * s[base + t])
+                        a0 += xt[0, t] * gzt
+                        a1 += xt[1, t] * gzt
+                        a2 += xt[2, t] * gzt
+                        a3 += xt[3, t] * gzt
                         ab += gzt
                 grad[j], grad[nh + j], grad[2 * nh + j], grad[3 * nh + j] = a0, a1, a2, a3
                 grad[a + j] = ab
@@ -251,11 +251,11 @@ if AVAILABLE:
                 gz[t] = g[t] * w2
             if clipped:
                 for t in range(n):
-                    sc = min(max(sj[t], lo), hi)
+                    sc = min(max(s[base + t], lo), hi)
                     gz[t] *= sc - sc * sc
             else:
                 for t in range(n):
-                    gz[t] *= sj[t] - sj[t] * sj[t]
+                    gz[t] *= s[base + t] - s[base + t] * s[base + t]
             if lecun:
                 for t in range(n):
                     gz[t] *= slope
@@ -270,7 +270,7 @@ if AVAILABLE:
                 acc += gz[t]
             grad[a + j] = acc
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _epoch_lanes(xp, yt, wt, n, size, tp, gp, ni, nh, hp, opts, mse_scale, w, rows, pw):
         """``_epoch_one`` for short datasets (``n`` under ``LANES_BELOW``), its loops running over
         the hidden units instead of the samples: a loop over 30 samples is mostly set-up and
@@ -279,7 +279,7 @@ if AVAILABLE:
         activations are ``s [n, hp]``. Parameters and gradient are padded rows, ``tp, gp [ni +
         3, hp]``: W1's rows, b1, W2, then b2 alone (``fit_agents`` keeps the padding at 0, so a
         padded unit adds exact zeros to the output; its gradient is never used). ``w [3, T hp]``,
-        ``rows [5, T]`` and ``pw [2, hp]`` are scratch. Per-unit gradient sums run over the
+        ``rows [5, T]`` and ``pw [3, hp]`` are scratch. Per-unit gradient sums run over the
         samples in order."""
         squash, clipped = opts & SQUASH, opts & CLIPPED
         tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
@@ -287,7 +287,7 @@ if AVAILABLE:
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
         w1, b1, w2r = tp[:ni], tp[ni], tp[ni + 1]
         gw1, gb1, gw2 = gp[:ni], gp[ni], gp[ni + 1]
-        w2, w2s = pw[0], pw[1]
+        w2, w2s, gzr = pw[0], pw[1], pw[2]
         acc = 0.0
         for j in range(hp):
             w2[j] = w2r[j] * (2.0 * gain)
@@ -304,15 +304,17 @@ if AVAILABLE:
                     zr[j] = (
                         b1[j] + x0 * w1[0, j] + x1 * w1[1, j] + x2 * w1[2, j] + x3 * w1[3, j]
                     ) * slope  # slope 1 without LeCun units: exact
-            else:
+            else:  # b1 + x W1, input by input (one loop per input: the units in the lanes)
+                x0 = xp[t, 0]
                 for j in range(hp):
-                    zr[j] = b1[j]
-                for i in range(ni):
+                    zr[j] = b1[j] + x0 * w1[0, j]
+                for i in range(1, ni):
                     xi = xp[t, i]
                     for j in range(hp):
                         zr[j] += xi * w1[i, j]
-                for j in range(hp):
-                    zr[j] *= slope
+                if lecun:
+                    for j in range(hp):
+                        zr[j] *= slope
         _sigmoid(z, kb.view(np.int64), kb, sg, n * hp)
         for t in range(n):
             sr = sg[t * hp : (t + 1) * hp]
@@ -351,21 +353,25 @@ if AVAILABLE:
                     gw1[1, j] += x1 * gz
                     gw1[2, j] += x2 * gz
                     gw1[3, j] += x3 * gz
-            else:
+            else:  # dL/dz into a row first, then one loop over the units per input (an
+                # inner loop over the inputs would keep the units out of the SIMD lanes)
                 for j in range(hp):
                     sv = sr[j]
                     sc = min(max(sv, lo), hi)
                     gz = gt * w2s[j] * (sc - sc * sc)
                     gw2[j] += sv * gt
                     gb1[j] += gz
-                    for i in range(ni):
-                        gw1[i, j] += xp[t, i] * gz
+                    gzr[j] = gz
+                for i in range(ni):
+                    xi = xp[t, i]
+                    for j in range(hp):
+                        gw1[i, j] += xi * gzr[j]
         for j in range(hp):
             gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
         gp[ni + 2, 0] = gb2
         return sq / size * mse_scale
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
     def _rprop(theta, grad, step, prev, fann):
         """One Rprop step on every weight, written with selects (no branches) so it vectorises:
         FANN's variant (``fann``) or iRprop-, exactly as ``nfac.engine.rprop`` states them."""
@@ -424,7 +430,7 @@ if AVAILABLE:
         w = np.zeros((3 * nh + 4) * cap)
         hp = -(-nh // VECTOR) * VECTOR
         short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
-        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((2, hp))
+        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((3, hp))
         dp = (ni + 3) * hp  # padded parameter rows
         tp, sp, vp, gp = np.zeros(dp), np.zeros(dp), np.zeros(dp), np.zeros(dp)
         xt, yt, wt = np.zeros((ni, cap)), np.zeros((no, cap)), np.zeros(cap)
