@@ -43,16 +43,13 @@ VECTOR = 4
 SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
 
 _FLAGS = {"reassoc", "contract", "nsz"}  # no nnan/ninf: divergence must stay visible
-# The passes are inlined into the fit (inline="always"), and their loops index rows by offset
-# rather than slicing: at 8-13 samples an epoch is mostly fixed cost, and a call with array
-# arguments or a slice costs as much as a short loop (benchmarks/RESULTS.md, against FANN).
 
 AVAILABLE = numba is not None
 
 
 if AVAILABLE:
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _sigmoid(v, k, bits, out, h):
         """out[j] = 1 / (1 + exp(-v[j])) for j < h, in loops that vectorise: Cody-Waite
         reduction x = n ln2 + r, |r| <= ln2 / 2, Cephes' rational exp(r) = (Q + rP) / (Q - rP)
@@ -75,7 +72,7 @@ if AVAILABLE:
         for j in range(h):
             out[j] = v[j] / (v[j] + out[j] * bits[j])
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _log(v, ex, n):
         """v[t] = log(v[t]) for t < n, positive normal numbers, in loops that vectorise (a libm
         call per sample does not): v = m 2^e with m in [sqrt(1/2), sqrt(2)), then fdlibm's
@@ -99,7 +96,7 @@ if AVAILABLE:
             half = 0.5 * f * f
             v[t] = e * LN2_HI - ((half - (s * (half + r) + e * LN2_LO)) - f)
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _forward(xt, n, theta, ni, nh, opts, w):
         """The network's output on ``n`` samples ``xt [ni, T]``, one output: s = sigmoid(k (x W1
         + b1)), y = s (2A W2) + (b2 - A sum W2), then tanh(y) = 2 sigmoid(2y) - 1 for a
@@ -117,22 +114,24 @@ if AVAILABLE:
         out, row1 = w[3 * big : 3 * big + n], w[3 * big + cap : 3 * big + cap + n]
         row2, row3 = w[3 * big + 2 * cap : 3 * big + 2 * cap + n], w[3 * big + 3 * cap :]
         for j in range(nh):
-            base = j * n  # offsets, not slices: a slice costs as much as a short loop
+            zj = z[j * n : (j + 1) * n]
             bj = theta[a + j]
             if ni == 4 and not lecun:  # both worlds: one fused pass
                 w0, w1, w2, w3 = theta[j], theta[nh + j], theta[2 * nh + j], theta[3 * nh + j]
+                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
                 for t in range(n):
-                    z[base + t] = bj + w0 * xt[0, t] + w1 * xt[1, t] + w2 * xt[2, t] + w3 * xt[3, t]
+                    zj[t] = bj + w0 * x0[t] + w1 * x1[t] + w2 * x2[t] + w3 * x3[t]
                 continue
             for t in range(n):
-                z[base + t] = bj
+                zj[t] = bj
             for i in range(ni):
                 wij = theta[i * nh + j]
+                xi = xt[i]
                 for t in range(n):
-                    z[base + t] += wij * xt[i, t]
+                    zj[t] += wij * xi[t]
             if lecun:
                 for t in range(n):
-                    z[base + t] *= slope
+                    zj[t] *= slope
         _sigmoid(z, kb.view(np.int64), kb, s, nh * n)  # (z apart from s: aliasing would not
         acc = 0.0  # vectorise)
         for j in range(nh):
@@ -142,9 +141,9 @@ if AVAILABLE:
             out[t] = bias
         for j in range(nh):
             w2 = theta[b + j] * (2.0 * gain)
-            base = j * n
+            sj = s[j * n : (j + 1) * n]
             for t in range(n):
-                out[t] += s[base + t] * w2
+                out[t] += sj[t] * w2
         if opts & SQUASH:
             row3 = row3[:n]
             for t in range(n):
@@ -154,7 +153,7 @@ if AVAILABLE:
                 out[t] = 2.0 * row2[t] - 1.0
         return s, out, row1, row2
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _output_gradient(y, out, wt, g, n, squash, clipped, tanh_error, r1, r2):
         """The output's error on ``n`` samples, both layouts' way: returns the weighted squared
         error and leaves in ``g`` d loss / d output times the output's derivative (FANN's tanh
@@ -183,7 +182,7 @@ if AVAILABLE:
             g[t] = gt
         return sq
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _epoch_one(xt, yt, wt, n, size, theta, grad, ni, nh, no, opts, mse_scale, w):
         """One epoch's MSE (at ``theta``) and gradient (into ``grad``) of one agent whose ``n``
         samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]`` (one
@@ -199,7 +198,7 @@ if AVAILABLE:
         _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts)
         return sq / size * mse_scale
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts):
         """The gradient (into ``grad``) of a loss whose derivative w.r.t. the output's input is
         ``g [n]`` (the output's derivative included), from the activations ``s`` of
@@ -214,34 +213,35 @@ if AVAILABLE:
             gb2 += g[t]
         grad[c] = gb2
         for j in range(nh):
-            base = j * n
+            sj = s[j * n : (j + 1) * n]
             acc = 0.0
             for t in range(n):
-                acc += s[base + t] * g[t]
+                acc += sj[t] * g[t]
             grad[b + j] = acc * (2 * gain) - gb2 * gain  # h^T g
         # hidden layer: dL/dz = sum_o g_o (2A W2) * k s (1 - s), clipped s in [0.01, 0.99]
         lo, hi = (1.0 - CLIP) / 2, (1.0 + CLIP) / 2
         for j in range(nh):
-            base = j * n
+            sj = s[j * n : (j + 1) * n]
             if ni == 4 and not lecun:  # both worlds: one fused pass
                 w2 = theta[b + j] * 2.0
+                x0, x1, x2, x3 = xt[0], xt[1], xt[2], xt[3]
                 a0 = a1 = a2 = a3 = ab = 0.0
                 if clipped:
                     for t in range(n):
-                        sc = min(max(s[base + t], lo), hi)
+                        sc = min(max(sj[t], lo), hi)
                         gzt = g[t] * w2 * (sc - sc * sc)
-                        a0 += xt[0, t] * gzt
-                        a1 += xt[1, t] * gzt
-                        a2 += xt[2, t] * gzt
-                        a3 += xt[3, t] * gzt
+                        a0 += x0[t] * gzt
+                        a1 += x1[t] * gzt
+                        a2 += x2[t] * gzt
+                        a3 += x3[t] * gzt
                         ab += gzt
                 else:
                     for t in range(n):
-                        gzt = g[t] * w2 * (s[base + t] - s[base + t] * s[base + t])
-                        a0 += xt[0, t] * gzt
-                        a1 += xt[1, t] * gzt
-                        a2 += xt[2, t] * gzt
-                        a3 += xt[3, t] * gzt
+                        gzt = g[t] * w2 * (sj[t] - sj[t] * sj[t])
+                        a0 += x0[t] * gzt
+                        a1 += x1[t] * gzt
+                        a2 += x2[t] * gzt
+                        a3 += x3[t] * gzt
                         ab += gzt
                 grad[j], grad[nh + j], grad[2 * nh + j], grad[3 * nh + j] = a0, a1, a2, a3
                 grad[a + j] = ab
@@ -251,11 +251,11 @@ if AVAILABLE:
                 gz[t] = g[t] * w2
             if clipped:
                 for t in range(n):
-                    sc = min(max(s[base + t], lo), hi)
+                    sc = min(max(sj[t], lo), hi)
                     gz[t] *= sc - sc * sc
             else:
                 for t in range(n):
-                    gz[t] *= s[base + t] - s[base + t] * s[base + t]
+                    gz[t] *= sj[t] - sj[t] * sj[t]
             if lecun:
                 for t in range(n):
                     gz[t] *= slope
@@ -270,7 +270,7 @@ if AVAILABLE:
                 acc += gz[t]
             grad[a + j] = acc
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _epoch_lanes(xp, yt, wt, n, size, tp, gp, ni, nh, hp, opts, mse_scale, w, rows, pw):
         """``_epoch_one`` for short datasets (``n`` under ``LANES_BELOW``), its loops running over
         the hidden units instead of the samples: a loop over 30 samples is mostly set-up and
@@ -304,17 +304,15 @@ if AVAILABLE:
                     zr[j] = (
                         b1[j] + x0 * w1[0, j] + x1 * w1[1, j] + x2 * w1[2, j] + x3 * w1[3, j]
                     ) * slope  # slope 1 without LeCun units: exact
-            else:  # b1 + x W1, input by input (one loop per input: the units in the lanes)
-                x0 = xp[t, 0]
+            else:
                 for j in range(hp):
-                    zr[j] = b1[j] + x0 * w1[0, j]
-                for i in range(1, ni):
+                    zr[j] = b1[j]
+                for i in range(ni):
                     xi = xp[t, i]
                     for j in range(hp):
                         zr[j] += xi * w1[i, j]
-                if lecun:
-                    for j in range(hp):
-                        zr[j] *= slope
+                for j in range(hp):
+                    zr[j] *= slope
         _sigmoid(z, kb.view(np.int64), kb, sg, n * hp)
         for t in range(n):
             sr = sg[t * hp : (t + 1) * hp]
@@ -364,14 +362,15 @@ if AVAILABLE:
                     gzr[j] = gz
                 for i in range(ni):
                     xi = xp[t, i]
+                    gwi = gw1[i]
                     for j in range(hp):
-                        gw1[i, j] += xi * gzr[j]
+                        gwi[j] += xi * gzr[j]
         for j in range(hp):
             gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
         gp[ni + 2, 0] = gb2
         return sq / size * mse_scale
 
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy", inline="always")
+    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _rprop(theta, grad, step, prev, fann):
         """One Rprop step on every weight, written with selects (no branches) so it vectorises:
         FANN's variant (``fann``) or iRprop-, exactly as ``nfac.engine.rprop`` states them."""
