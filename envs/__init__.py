@@ -1,4 +1,6 @@
-"""The paper's MuJoCo worlds: MJCF files, their rules, a batched stepper and Gymnasium envs.
+"""The paper's MuJoCo worlds: MJCF files, their rules, a batched stepper and Gymnasium envs;
+and any Gymnasium task with Box observations and actions as a world (``envs.gym_tasks``,
+``envs.GymWorlds``).
 
 Importing ``envs`` registers the Gymnasium ids (``nfac/Acrobot-v0``, ``nfac/Cartpole-v0``) and
 loads the rules (``envs.tasks``), not the physics: MuJoCo starts with the first use of the
@@ -18,6 +20,7 @@ __all__ = [
     "MAX_STEPS",
     "WORLDS",
     "BatchedWorlds",
+    "GymWorlds",
     "NfacEnv",
     "Step",
     "load_model",
@@ -31,6 +34,8 @@ def __getattr__(name: str) -> Any:
     """The stepper, the env and the models, imported on first use (they import MuJoCo)."""
     if name in ("BatchedWorlds", "Step"):
         from envs import batched as module
+    elif name == "GymWorlds":
+        from envs import gym_world as module
     elif name == "NfacEnv":
         from envs import gym_env as module
     elif name in ("WORLDS", "load_model", "mjcf_hashes", "mjcf_path"):

@@ -19,7 +19,7 @@ from analysis.load import load_store
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
 from nfac.campaign import worker as workers
 from nfac.config import EnvConfig, TrainConfig, agent_config, from_dict
-from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
@@ -94,7 +94,7 @@ def results(out) -> pd.DataFrame:
 def same_rows(got: pd.DataFrame, want: pd.DataFrame) -> None:
     """Same rows, none missing, none duplicated, identical values (wall time aside)."""
     key = ["agent", "env", "seed", "episode"]
-    cols = [c for c in COLUMNS if c != "wall_time"]
+    cols = [c for c in COLUMNS if c not in TIMES]
     assert not got.duplicated(key).any()
     got = got[cols].sort_values(key, ignore_index=True)
     want = want[cols].sort_values(key, ignore_index=True)

@@ -11,7 +11,7 @@ import pytest
 from nfac.campaign import Campaign, CampaignError, run_campaign
 from nfac.campaign.directory import explain, growth
 from nfac.config import EnvConfig, TrainConfig, agent_config
-from nfac.engine.population import COLUMNS
+from nfac.engine.population import COLUMNS, TIMES
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 TINY = [
@@ -47,7 +47,7 @@ def chunk_bytes(out) -> dict[str, bytes]:
 
 def rows(out) -> pd.DataFrame:
     df = pd.read_parquet(out / "chunks")
-    cols = [c for c in COLUMNS if c != "wall_time"]
+    cols = [c for c in COLUMNS if c not in TIMES]
     return df[cols].sort_values(["seed", "episode"], ignore_index=True)
 
 

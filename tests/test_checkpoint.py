@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from nfac.config import EnvConfig, TrainConfig, agent_config
-from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 from nfac.store import checkpoint
 from nfac.store.checkpoint import CheckpointError
 
@@ -48,7 +48,7 @@ def test_a_run_resumed_from_a_checkpoint_equals_an_uninterrupted_one(cfg, tmp_pa
     run.run(until=4)
     checkpoint.save(run, tmp_path / "b.npz")  # a second cut, from a resumed run
     got = checkpoint.load(cfg, cfg.seeds, tmp_path / "b.npz").run()
-    cols = [c for c in COLUMNS if c != "wall_time"]
+    cols = [c for c in COLUMNS if c not in TIMES]
     pd.testing.assert_frame_equal(got[cols], want[cols])
 
 

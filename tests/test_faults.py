@@ -29,6 +29,7 @@ from nfac.cli import campaign as campaign_module
 from nfac.cli import train as cli
 from nfac.cli import tune as tune_cli
 from nfac.config import ConfigError, EnvConfig, TrainConfig, agent_config
+from nfac.engine.population import TIMES
 from nfac.store.results import umask, write_json
 
 MAINS = {"nfac-train": cli.main, "nfac-campaign": campaign_module.main, "nfac-tune": tune_cli.main}
@@ -519,7 +520,7 @@ def test_resume_redoes_a_truncated_or_foreign_chunk_and_says_so(tmp_path, caplog
     notes = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
     assert any("random-cartpole-000-001" in n and "unreadable" in n for n in notes), notes
     assert any("random-cartpole-002-003" in n and "short of episodes" in n for n in notes), notes
-    cols = [c for c in want[first.name] if c != "wall_time"]
+    cols = [c for c in want[first.name] if c not in TIMES]
     for p in (first, second):
         pd.testing.assert_frame_equal(pd.read_parquet(p)[cols], want[p.name][cols])
 

@@ -16,7 +16,7 @@ from nfac.engine.explore import explorer
 from nfac.engine.fit import Fitting
 from nfac.engine.inputs import Inputs
 from nfac.engine.nets import MLP
-from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 from nfac.engine.rprop import RpropState, fann_irprop_minus
 
 
@@ -285,7 +285,7 @@ FAST = ["agent.actor_epochs=60", "agent.critic_epochs=60", "agent.fitted_iterati
 
 
 def same_runs(a: pd.DataFrame, b: pd.DataFrame) -> None:
-    cols = [c for c in COLUMNS if c != "wall_time"]
+    cols = [c for c in COLUMNS if c not in TIMES]
     pd.testing.assert_frame_equal(a[cols].reset_index(drop=True), b[cols].reset_index(drop=True))
 
 

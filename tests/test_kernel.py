@@ -16,7 +16,7 @@ from nfac.engine import kernel
 from nfac.engine.fit import Fitting, outputs, resolve_backend
 from nfac.engine.kernel import AVAILABLE
 from nfac.engine.nets import MLP
-from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 
 needs_numba = pytest.mark.skipif(not AVAILABLE, reason="numba is not installed")
 
@@ -132,7 +132,7 @@ def test_a_fit_does_not_depend_on_the_other_agents_or_the_threads(layout):
 
 
 def exact(a: pd.DataFrame, b: pd.DataFrame) -> None:
-    cols = [c for c in COLUMNS if c != "wall_time"]
+    cols = [c for c in COLUMNS if c not in TIMES]
     pd.testing.assert_frame_equal(
         a[cols].reset_index(drop=True), b[cols].reset_index(drop=True), check_exact=True
     )

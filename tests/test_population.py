@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from nfac.config import EnvConfig, TrainConfig, agent_config
-from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 
 EXPLORATION = {"acrobot": "epsilon_greedy", "cartpole": "gaussian"}
 # small caps keep the tests fast; tolerances chosen so fits stop early at different epochs
@@ -31,7 +31,7 @@ def config(world, agent, seed, population, episodes, **agent_kw) -> TrainConfig:
 
 
 def same_runs(a: pd.DataFrame, b: pd.DataFrame) -> None:
-    cols = [c for c in COLUMNS if c != "wall_time"]
+    cols = [c for c in COLUMNS if c not in TIMES]
     pd.testing.assert_frame_equal(a[cols].reset_index(drop=True), b[cols].reset_index(drop=True))
 
 

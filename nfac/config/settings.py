@@ -7,16 +7,22 @@ naming the field and its range.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import typing
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 from types import UnionType
 from typing import Any, ClassVar, Union
 
-from envs.tasks import TASKS
+import yaml
 
-WORLDS = tuple(TASKS)
+from envs.gym_tasks import GYM
+from envs.tasks import MAX_STEPS, TASKS
+
+WORLDS = tuple(TASKS)  # the paper's worlds
+ENV_NAMES = (*WORLDS, GYM)  # env=: a paper world, or gym with env.id=<Gymnasium id>
 EXPLORATIONS = ("epsilon_greedy", "gaussian")
 PRESETS = ("default", "original")  # conf/preset/: today's behaviour, or the original code's
 
@@ -36,18 +42,27 @@ def require(
 @dataclass
 class EnvConfig:
     """A world and how agents explore in it; ``exploration`` defaults to the world's own (the
-    paper: epsilon-greedy on Acrobot, a truncated Gaussian on Cartpole)."""
+    paper: epsilon-greedy on Acrobot, a truncated Gaussian on Cartpole; Gaussian on a Gymnasium
+    task). ``name=gym`` trains on the Gymnasium task ``id`` (``envs/gym_tasks.py``)."""
 
     name: str = "acrobot"
     integrator: str = "euler"
     exploration: str = ""  # "": the world's (envs/tasks.py)
+    id: str = ""  # the Gymnasium task of env=gym, e.g. Pendulum-v1
 
     def __post_init__(self) -> None:
         if not self.exploration and self.name in TASKS:
             self.exploration = TASKS[self.name].exploration
+        if not self.exploration and self.name == GYM:
+            self.exploration = "gaussian"
+
+    @property
+    def world(self) -> str:
+        """The world's name in the results (``env`` column): the paper world, or the task id."""
+        return self.id if self.name == GYM else self.name
 
     def validate(self) -> None:
-        require(self.name in WORLDS, "env.name", self.name, f"one of {', '.join(WORLDS)}")
+        require(self.name in ENV_NAMES, "env.name", self.name, f"one of {', '.join(ENV_NAMES)}")
         require(
             self.integrator in ("euler", "rk4"), "env.integrator", self.integrator, "euler or rk4"
         )
@@ -57,6 +72,37 @@ class EnvConfig:
             self.exploration,
             f"one of {', '.join(EXPLORATIONS)}",
         )
+        if self.name != GYM and self.id:
+            raise ConfigError(
+                f"env.id={self.id!r} names a Gymnasium task: use it with env=gym, or drop env.id"
+            )
+        if self.name == GYM:
+            gym_task(self.id)  # served, or one line saying why not
+
+    def facts(self) -> dict[str, Any]:
+        """How the world is judged, for the results' readers (the manifest's ``world``)."""
+        if self.name == GYM:
+            return gym_task(self.id).facts()
+        task = TASKS[self.name]
+        return {
+            "name": self.name,
+            "measure": "steps",
+            "lower_is_better": task.lower_is_better,
+            "episode_limit": MAX_STEPS,
+            "threshold": None,
+        }
+
+
+def gym_task(env_id: str):
+    """``envs.gym_tasks.gym_task``, its refusal as a ``ConfigError``. Imported when a Gymnasium
+    task is named: reading the settings starts no Gymnasium."""
+    from envs.gym_tasks import GymTaskError
+    from envs.gym_tasks import gym_task as task
+
+    try:
+        return task(env_id)
+    except GymTaskError as e:
+        raise ConfigError(str(e)) from None
 
 
 def _one_of(cfg: Any, name: str, allowed: tuple[str, ...]) -> None:
@@ -186,9 +232,211 @@ class CaclaConfig(LearnerConfig):
         require(0 < self.beta <= 1, "agent.beta", self.beta, "in (0, 1]")
 
 
-AGENT_CONFIGS: dict[str, type] = {"nfac": NfacConfig, "cacla": CaclaConfig, "random": RandomConfig}
+@functools.cache
+def zoo_table(agent: str) -> dict[str, dict[str, Any]]:
+    """rl-baselines3-zoo's hyperparameters for ``agent``, per task (``conf/zoo/<agent>.yaml``)."""
+    text = resources.files("conf").joinpath("zoo", f"{agent}.yaml").read_text()
+    return yaml.safe_load(text) or {}
+
+
+@dataclass
+class Sb3Config:
+    """What the Stable-Baselines3 agents share. A setting left ``null`` takes
+    rl-baselines3-zoo's value for the world (``conf/zoo/<agent>.yaml``), else SB3's own default
+    (``SB3_DEFAULTS``); ``TrainConfig.validate`` fills them in, so a run's manifest records the
+    values it trained with. The budget is ``episodes`` (training stops once that many episodes
+    have ended), or ``steps`` environment steps if that comes first."""
+
+    name: str
+    steps: int | None = None  # a budget in environment steps besides `episodes`; null: none
+    learning_rate: float | None = None
+    gamma: float | None = None
+    batch_size: int | None = None
+    net_arch: list[int] | None = None  # hidden layers of each network
+    activation: str | None = None  # tanh | relu
+    n_envs: int | None = None  # copies of the world each model collects from
+    normalize: bool | None = None  # VecNormalize: observations and rewards (the zoo's `normalize`)
+    use_sde: bool | None = None  # state-dependent exploration (SAC, PPO)
+    log_std_init: float | None = None
+
+    NAME: ClassVar[str] = ""
+    SB3_DEFAULTS: ClassVar[dict[str, Any]] = {}
+
+    def validate(self) -> None:
+        require(self.name == type(self).NAME, "agent.name", self.name, type(self).NAME)
+        unset = [f.name for f in dataclasses.fields(self) if getattr(self, f.name) is None]
+        unset = [n for n in unset if n != "steps"]
+        require(not unset, f"agent.{unset[0] if unset else ''}", None, "set (validate fills it)")
+        if self.steps is not None:
+            require(is_int(self.steps) and self.steps >= 1, "agent.steps", self.steps, ">= 1")
+        require(0 < self.learning_rate, "agent.learning_rate", self.learning_rate, "> 0")
+        require(0 < self.gamma <= 1, "agent.gamma", self.gamma, "in (0, 1]")
+        _counts(self, "batch_size", "n_envs")
+        require(
+            bool(self.net_arch) and all(is_int(h) and h >= 1 for h in self.net_arch),
+            "agent.net_arch",
+            self.net_arch,
+            "a list of integers >= 1",
+        )
+        _one_of(self, "activation", ("tanh", "relu"))
+
+    def resolved(self, world: str) -> Sb3Config:
+        """A copy with every unset setting from the zoo's table for ``world`` (a Gymnasium id,
+        or acrobot/cartpole), else SB3's default."""
+        zoo = zoo_table(self.NAME).get(world, {})
+        names = {f.name for f in dataclasses.fields(self)}
+        unknown = sorted(set(zoo) - names)
+        if unknown:  # a table entry this class cannot take: a bug in conf/zoo/, said plainly
+            raise ConfigError(f"conf/zoo/{self.NAME}.yaml: {world}.{unknown[0]} is no setting")
+        values = {
+            f.name: getattr(self, f.name)
+            if getattr(self, f.name) is not None or f.name == "steps"
+            else zoo.get(f.name, self.SB3_DEFAULTS.get(f.name))
+            for f in dataclasses.fields(self)
+        }
+        return to_config(type(self), values, "agent.")
+
+
+@dataclass
+class PpoConfig(Sb3Config):
+    """SB3's PPO (on-policy, clipped surrogate)."""
+
+    NAME: ClassVar[str] = "ppo"
+    name: str = NAME
+    n_steps: int | None = None  # steps per copy between updates
+    n_epochs: int | None = None
+    gae_lambda: float | None = None
+    clip_range: float | None = None
+    ent_coef: float | None = None
+    vf_coef: float | None = None
+    max_grad_norm: float | None = None
+    sde_sample_freq: int | None = None
+    ortho_init: bool | None = None
+
+    SB3_DEFAULTS: ClassVar[dict[str, Any]] = {
+        "learning_rate": 3e-4,
+        "gamma": 0.99,
+        "batch_size": 64,
+        "net_arch": [64, 64],
+        "activation": "tanh",
+        "n_envs": 1,
+        "normalize": False,
+        "use_sde": False,
+        "log_std_init": 0.0,
+        "n_steps": 2048,
+        "n_epochs": 10,
+        "gae_lambda": 0.95,
+        "clip_range": 0.2,
+        "ent_coef": 0.0,
+        "vf_coef": 0.5,
+        "max_grad_norm": 0.5,
+        "sde_sample_freq": -1,
+        "ortho_init": True,
+    }
+
+    def validate(self) -> None:
+        super().validate()
+        _counts(self, "n_steps", "n_epochs")
+        require(0 <= self.gae_lambda <= 1, "agent.gae_lambda", self.gae_lambda, "in [0, 1]")
+        require(self.clip_range > 0, "agent.clip_range", self.clip_range, "> 0")
+
+
+@dataclass
+class OffPolicyConfig(Sb3Config):
+    """What SAC and TD3 share: a replay buffer and soft target updates."""
+
+    buffer_size: int | None = None
+    learning_starts: int | None = None
+    tau: float | None = None
+    train_freq: int | None = None  # environment steps between updates
+    gradient_steps: int | None = None
+
+    def validate(self) -> None:
+        super().validate()
+        _counts(self, "buffer_size", "train_freq", "gradient_steps")
+        require(self.learning_starts >= 0, "agent.learning_starts", self.learning_starts, ">= 0")
+        require(0 < self.tau <= 1, "agent.tau", self.tau, "in (0, 1]")
+
+
+@dataclass
+class SacConfig(OffPolicyConfig):
+    """SB3's SAC (soft actor-critic)."""
+
+    NAME: ClassVar[str] = "sac"
+    name: str = NAME
+    ent_coef: str | None = None  # "auto" (learned), "auto_0.1" (learned from 0.1) or "0.1"
+
+    SB3_DEFAULTS: ClassVar[dict[str, Any]] = {
+        "learning_rate": 3e-4,
+        "gamma": 0.99,
+        "batch_size": 256,
+        "net_arch": [256, 256],
+        "activation": "relu",
+        "n_envs": 1,
+        "normalize": False,
+        "use_sde": False,
+        "log_std_init": -3.0,
+        "buffer_size": 1_000_000,
+        "learning_starts": 100,
+        "tau": 0.005,
+        "train_freq": 1,
+        "gradient_steps": 1,
+        "ent_coef": "auto",
+    }
+
+
+@dataclass
+class Td3Config(OffPolicyConfig):
+    """SB3's TD3 (twin delayed DDPG)."""
+
+    NAME: ClassVar[str] = "td3"
+    name: str = NAME
+    policy_delay: int | None = None
+    target_policy_noise: float | None = None
+    target_noise_clip: float | None = None
+    noise_type: str | None = None  # action noise: none | normal | ornstein-uhlenbeck
+    noise_std: float | None = None
+
+    SB3_DEFAULTS: ClassVar[dict[str, Any]] = {
+        "learning_rate": 1e-3,
+        "gamma": 0.99,
+        "batch_size": 256,
+        "net_arch": [400, 300],
+        "activation": "relu",
+        "n_envs": 1,
+        "normalize": False,
+        "use_sde": False,
+        "log_std_init": 0.0,
+        "buffer_size": 1_000_000,
+        "learning_starts": 100,
+        "tau": 0.005,
+        "train_freq": 1,
+        "gradient_steps": 1,
+        "policy_delay": 2,
+        "target_policy_noise": 0.2,
+        "target_noise_clip": 0.5,
+        "noise_type": "none",
+        "noise_std": 0.1,
+    }
+
+    def validate(self) -> None:
+        super().validate()
+        _counts(self, "policy_delay")
+        _one_of(self, "noise_type", ("none", "normal", "ornstein-uhlenbeck"))
+        require(self.noise_std >= 0, "agent.noise_std", self.noise_std, ">= 0")
+
+
+ENGINE_CONFIGS: dict[str, type] = {
+    "nfac": NfacConfig,
+    "cacla": CaclaConfig,
+    "random": RandomConfig,
+}
+SB3_CONFIGS: dict[str, type] = {"ppo": PpoConfig, "sac": SacConfig, "td3": Td3Config}
+AGENT_CONFIGS: dict[str, type] = {**ENGINE_CONFIGS, **SB3_CONFIGS}
 AGENTS = tuple(AGENT_CONFIGS)  # the agents' names, as WORLDS holds the worlds'
-AgentConfig = NfacConfig | CaclaConfig | RandomConfig  # one agent's settings
+ENGINE_AGENTS = tuple(ENGINE_CONFIGS)  # trained by the population engine (nfac.engine)
+SB3_AGENTS = tuple(SB3_CONFIGS)  # Stable-Baselines3's, one model per seed (nfac.engine.baselines)
+AgentConfig = NfacConfig | CaclaConfig | RandomConfig | PpoConfig | SacConfig | Td3Config
 
 
 def agent_config(name: str, **values: Any) -> AgentConfig:
@@ -212,8 +460,21 @@ class TrainConfig:
     preset: str = "default"  # which conf/preset/ the agent's settings were composed with
 
     def validate(self) -> TrainConfig:
+        """Check every setting; an SB3 agent's unset settings are filled in first
+        (``Sb3Config.resolved``)."""
         self.env.validate()
+        if isinstance(self.agent, Sb3Config):
+            self.agent = self.agent.resolved(self.env.world)
         self.agent.validate()
+        if self.env.name == GYM and self.agent.name in ENGINE_AGENTS:
+            task = gym_task(self.env.id)
+            require(
+                task.action_dim == 1,
+                "env.id",
+                self.env.id,
+                f"a task with one action for agent={self.agent.name} (it has "
+                f"{task.action_dim}); use agent=sac, td3 or ppo",
+            )
         require(self.preset in PRESETS, "preset", self.preset, f"one of {', '.join(PRESETS)}")
         require(isinstance(self.seed, int) and self.seed >= 0, "seed", self.seed, "an integer >= 0")
         require(self.population >= 1, "population", self.population, "an integer >= 1")

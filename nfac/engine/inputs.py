@@ -16,8 +16,16 @@ MIN_STD = 1e-3  # an input seen constant so far (e.g. the start state) is not bl
 
 
 class Inputs:
-    def __init__(self, n: int, obs_dim: int, standard_score: bool, time_input: bool):
+    def __init__(
+        self,
+        n: int,
+        obs_dim: int,
+        standard_score: bool,
+        time_input: bool,
+        horizon: int = MAX_STEPS,
+    ):
         self.standard_score, self.time_input = standard_score, time_input
+        self.horizon = horizon  # the episode limit: the time input is steps / horizon
         self.dim = obs_dim + int(time_input)
         self.count = np.zeros(n)
         self.mean = np.zeros((n, obs_dim))
@@ -35,5 +43,5 @@ class Inputs:
             std = np.sqrt(self.m2[idx] / self.count[idx, None])
             x = (obs - self.mean[idx]) / np.maximum(std, MIN_STD)
         if self.time_input:
-            x = np.concatenate([x, (steps / MAX_STEPS)[:, None]], axis=1)
+            x = np.concatenate([x, (steps / self.horizon)[:, None]], axis=1)
         return x

@@ -18,6 +18,7 @@ import pandas as pd
 import torch
 
 from envs import MAX_STEPS, BatchedWorlds
+from envs.gym_tasks import GYM
 from nfac.config import TrainConfig
 from nfac.engine.agents import AGENT_CLASSES
 from nfac.engine.agents.common import AgentSpec
@@ -30,6 +31,7 @@ COLUMNS = [
     "seed",
     "episode",
     "steps",
+    "measure",
     "return",
     "goal",
     "best",
@@ -37,8 +39,20 @@ COLUMNS = [
     "fitted_iterations",
     "epochs",
     "wall_time",
+    "cpu_time",
     "diverged",
 ]
+TIMES = ("wall_time", "cpu_time")  # the columns that differ between two runs of one seed
+
+
+def make_worlds(cfg: TrainConfig, n: int):
+    """``n`` copies of the run's world: the paper's batched MuJoCo worlds, or a Gymnasium task
+    stepped in lockstep (``envs.GymWorlds``)."""
+    if cfg.env.name == GYM:
+        from envs.gym_world import GymWorlds
+
+        return GymWorlds(cfg.env.id, n)
+    return BatchedWorlds(cfg.env.name, n, cfg.env.integrator)
 
 
 def seed_streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, np.random.Generator]:
@@ -57,13 +71,15 @@ class PopulationRun:
         world_rngs, explore_rngs, init_rngs = zip(
             *(seed_streams(int(s)) for s in self.seeds), strict=True
         )
-        self.worlds = BatchedWorlds(cfg.env.name, n, cfg.env.integrator)
+        self.worlds = make_worlds(cfg, n)
         self.worlds.seed(list(world_rngs))
+        self.gym = cfg.env.name == GYM
+        horizon = self.worlds.task.episode_limit if self.gym else MAX_STEPS
         a = cfg.agent
-        self.inputs = Inputs(n, self.worlds.obs_dim, a.standard_score, a.time_input)
+        self.inputs = Inputs(n, self.worlds.obs_dim, a.standard_score, a.time_input, horizon)
         spec = AgentSpec(
             self.inputs.dim,
-            math.ceil(MAX_STEPS / a.decision_each),
+            math.ceil(horizon / a.decision_each),
             explorer(cfg.env.exploration, a.epsilon, a.sigma),
             list(init_rngs),
             list(explore_rngs),
@@ -74,13 +90,18 @@ class PopulationRun:
         self.done = np.zeros(n, dtype=bool)
         self.episodes = np.zeros(n, dtype=np.int64)  # completed episodes
         self.returns = np.zeros(n)
-        self.measure = np.zeros(n, dtype=np.int64)
+        self.length = np.zeros(n, dtype=np.int64)  # steps of the episode that ended
+        self.measure = np.zeros(n)  # the world's measure of it (envs/tasks.py, envs/gym_tasks.py)
         self.goal = np.zeros(n, dtype=bool)
         self.reached = np.zeros(n, dtype=bool)  # the goal, in any episode so far
         lower = self.worlds.task.lower_is_better
-        self.best = np.full(n, MAX_STEPS if lower else -1, dtype=np.int64)
+        if self.gym:  # the return: any real number
+            self.best = np.full(n, np.inf if lower else -np.inf)
+        else:  # steps: whole numbers within the episode limit
+            self.best = np.full(n, MAX_STEPS if lower else -1, dtype=np.int64)
         self._better = np.minimum if lower else np.maximum
         self.elapsed = 0.0
+        self.cpu_elapsed = 0.0
         self._rows: list[dict[str, np.ndarray]] = []
 
     def _decide(self, target: int) -> None:
@@ -117,10 +138,17 @@ class PopulationRun:
         ended = idx[over]
         if len(ended):
             w = self.worlds
-            steps, goal = w.task.measure(w.steps[ended], absorbing[over], truncated[over])
-            self.measure[ended], self.goal[ended] = steps, goal
+            self.length[ended] = w.steps[ended]
+            if self.gym:  # the episode's return, and the task's solved threshold if it has one
+                measure = self.returns[ended]
+                threshold = w.task_info.threshold
+                goal = np.zeros(len(ended), bool) if threshold is None else measure >= threshold
+            else:
+                measure, goal = w.task.measure(w.steps[ended], absorbing[over], truncated[over])
+                self.length[ended] = measure  # the paper's worlds: `steps` is their measure
+            self.measure[ended], self.goal[ended] = measure, goal
             self.reached[ended] |= goal
-            self.best[ended] = self._better(self.best[ended], steps)
+            self.best[ended] = self._better(self.best[ended], measure)
             self.agent.end_episode(ended)
 
     def _finish_updates(self) -> int:
@@ -135,7 +163,8 @@ class PopulationRun:
             {
                 "seed": self.seeds[idx],
                 "episode": self.episodes[idx].copy(),
-                "steps": self.measure[idx].copy(),
+                "steps": self.length[idx].copy(),
+                "measure": self.measure[idx].copy(),
                 "return": self.returns[idx].copy(),
                 "goal": self.goal[idx].copy(),
                 "best": self.best[idx].copy(),
@@ -143,6 +172,7 @@ class PopulationRun:
                 "fitted_iterations": up.fitted_iterations,
                 "epochs": up.epochs,
                 "wall_time": np.full(k, self.elapsed + self._clock()),
+                "cpu_time": np.full(k, self.cpu_elapsed + self._cpu_clock()),
                 "diverged": self.agent.diverged[idx].copy(),
             }
         )
@@ -158,10 +188,21 @@ class PopulationRun:
     def _clock(self) -> float:
         return time.perf_counter() - self._started
 
+    def _cpu_clock(self) -> float:
+        """This process's CPU seconds since ``run`` started (all agents' together)."""
+        return time.process_time() - self._cpu_started
+
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         state.pop("_started", None)
+        state.pop("_cpu_started", None)
         return state
+
+    @property
+    def resumable(self) -> bool:
+        """Whether a checkpoint can hold the run: the paper's worlds' state is arrays; a
+        Gymnasium task's lives inside its envs, which no checkpoint can restore."""
+        return not self.gym
 
     @property
     def finished(self) -> bool:
@@ -179,13 +220,14 @@ class PopulationRun:
         """
         torch.set_num_threads(self.cfg.threads)
         target = self.cfg.episodes if until is None else min(until, self.cfg.episodes)
-        self._started = time.perf_counter()
+        self._started, self._cpu_started = time.perf_counter(), time.process_time()
         while not (self.done | (self.episodes >= target)).all():
             self._decide(target)
             finished = self._finish_updates()
             if progress is not None and finished:
                 progress(finished, int(self.reached.sum()))
         self.elapsed += self._clock()
+        self.cpu_elapsed += self._cpu_clock()
         return self.frame()
 
     def frame(self) -> pd.DataFrame:
@@ -196,6 +238,6 @@ class PopulationRun:
         # arrays, not a few per round since the start (saving those made cheap runs 6x slower)
         self._rows = [{k: np.concatenate([r[k] for r in self._rows]) for k in self._rows[0]}]
         df = pd.DataFrame(self._rows[0])
-        df.insert(0, "env", self.cfg.env.name)
+        df.insert(0, "env", self.cfg.env.world)
         df.insert(0, "agent", self.cfg.agent.name)
         return df[COLUMNS].sort_values(["seed", "episode"], ignore_index=True)
