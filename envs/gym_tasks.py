@@ -81,7 +81,9 @@ def gym_task(env_id: str) -> GymTask:
     import envs  # noqa: F401  (registers the paper's worlds' ids)
 
     if not env_id:
-        raise GymTaskError("env=gym needs a task: add env.id=<Gymnasium id>, e.g. env.id=Pendulum-v1")
+        raise GymTaskError(
+            "env=gym needs a task: add env.id=<Gymnasium id>, e.g. env.id=Pendulum-v1"
+        )
     try:
         spec = gym.spec(env_id)
     except gym.error.Error as e:

@@ -79,7 +79,8 @@ class Acrobot:
         reward = np.where(goal, 1.0, np.where(timeout, peak, 0.0))
         return Outcome(reward, goal, timeout, peak)
 
-    def measure(self, steps, terminated, truncated) -> tuple[np.ndarray, np.ndarray]:
+    @staticmethod
+    def measure(steps, terminated, truncated) -> tuple[np.ndarray, np.ndarray]:
         """(steps to reach the goal, 500 if not reached; goal reached)."""
         return np.where(terminated, steps, MAX_STEPS), np.asarray(terminated, dtype=bool)
 
@@ -137,7 +138,8 @@ class Cartpole:
         reward = np.where(failed, -1.0, 1.0)
         return Outcome(reward, failed, timeout, memory)
 
-    def measure(self, steps, terminated, truncated) -> tuple[np.ndarray, np.ndarray]:
+    @staticmethod
+    def measure(steps, terminated, truncated) -> tuple[np.ndarray, np.ndarray]:
         """(steps the pole stayed up: the failing step does not count, 500 = success; success)."""
         return np.where(terminated, steps - 1, steps), np.asarray(truncated, dtype=bool)
 

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import psutil
 
-from envs.tasks import MAX_STEPS
 from nfac.config import ConfigError, TrainConfig
 
 # Bytes per agent besides its episode buffer and fit data: MuJoCo state, RNG blocks, per-agent
@@ -103,10 +102,18 @@ def _size(n: float) -> str:
 
 def train_fits(cfg: TrainConfig, setting: str = "population") -> None:
     """``fits_in_memory`` for a run's config."""
-    capacity = math.ceil(MAX_STEPS / cfg.agent.decision_each)
     a = cfg.agent  # the random agent has no networks
+    facts = cfg.env.facts()
+    capacity = math.ceil(facts["episode_limit"] / getattr(a, "decision_each", 1))
     hidden = max(getattr(a, "actor_hidden", 0), getattr(a, "critic_hidden", 0))
-    fits_in_memory(cfg.population, 4, capacity, hidden, setting)
+    obs_dim = 4 if cfg.env.name != "gym" else _obs_dim(cfg.env.id)
+    fits_in_memory(cfg.population, obs_dim, capacity, hidden, setting)
+
+
+def _obs_dim(env_id: str) -> int:
+    from envs.gym_tasks import gym_task
+
+    return gym_task(env_id).obs_dim
 
 
 def worlds_load() -> None:
@@ -124,3 +131,16 @@ def worlds_load() -> None:
                 f"cannot load the {world} world from {path}: {first}; restore the file "
                 "(reinstall the package)"
             ) from None
+
+
+def agent_installed(agent: str) -> None:
+    """An SB3 agent needs Stable-Baselines3, an optional extra."""
+    import importlib.util
+
+    from nfac.config import SB3_AGENTS
+
+    if agent in SB3_AGENTS and importlib.util.find_spec("stable_baselines3") is None:
+        raise ConfigError(
+            f"agent={agent} needs Stable-Baselines3, which is not installed: "
+            "pip install -c constraints.txt -e '.[sb3]'"
+        )

@@ -19,10 +19,19 @@ from nfac.cli.preflight import preflight
 from nfac.cli.variant import train_variant
 from nfac.config import ConfigError, TrainConfig, as_plain, compose_plain, from_dict
 from nfac.config.composing import agent_overrides
-from nfac.engine.population import PopulationRun
+from nfac.engine.baselines import make_run
 from nfac.progress import Progress
 from nfac.store import policy
-from nfac.store.results import MANIFEST, RunNotWritten, complete_run, json_text, manifest, write_run
+from nfac.store.models import model_files
+from nfac.store.results import (
+    MANIFEST,
+    RunNotWritten,
+    complete_run,
+    json_text,
+    manifest,
+    worlds,
+    write_run,
+)
 from nfac.tuned import apply_tuned
 
 PROG = "nfac-train"
@@ -38,6 +47,7 @@ def check_train(plain: dict, overrides: list[str]) -> tuple[TrainConfig, dict, d
     cfg = from_dict(plain)
     checks.train_fits(cfg)
     checks.worlds_load()
+    checks.agent_installed(cfg.agent.name)
     return cfg, as_plain(cfg), tuned
 
 
@@ -58,7 +68,7 @@ def run_population(
     """Train, then write ``results.parquet`` and ``manifest.json`` in ``out``; ``variant``: what
     distinguishes the run (``nfac.cli.variant.train_variant``; none: the plain defaults)."""
     n = cfg.population
-    run = PopulationRun(cfg)
+    run = make_run(cfg)
     bar = Progress(n * cfg.episodes, f"{cfg.agent.name} on {cfg.env.name}, {n} seeds", cfg.progress)
 
     def progress(done: int, at_goal: int) -> None:
@@ -67,7 +77,7 @@ def run_population(
 
     with bar:
         df = run.run(progress)
-    record = {**manifest(plain, cfg.seeds, variant), "tuned": tuned}
+    record = {**manifest(plain, cfg.seeds, variant, worlds(cfg)), "tuned": tuned}
     files = {
         "results.parquet": lambda tmp: df.to_parquet(tmp, index=False),
         MANIFEST: lambda tmp: Path(tmp).write_text(json_text(record)),
@@ -75,11 +85,13 @@ def run_population(
     actors = policy.arrays(run.agent, cfg, run.seeds)  # for nfac-video
     if actors is not None:
         files[policy.FILE] = lambda tmp: policy.write(tmp, actors)
+    files.update(model_files(run))  # SB3's final models
     write_run(out, files)  # the manifest last: a run without one is no run
     last = df[df.episode == df.groupby("seed").episode.transform("max")]
     q = np.percentile(last.best, [25, 50, 75])
     log.info(  # logged, so that the run's own log file (nfac-train.log) holds it
-        f"{cfg.agent.name} on {cfg.env.name}: best-so-far after {cfg.episodes} episodes, "
+        f"{cfg.agent.name} on {cfg.env.world}: best-so-far after {int(last.episode.max())} "
+        "episodes, "
         f"quartiles {q[0]:g} / {q[1]:g} / {q[2]:g} over {n} seeds; "
         f"{int(last.diverged.sum())} diverged; results in {out}"
     )

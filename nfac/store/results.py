@@ -211,15 +211,28 @@ def variant(settings: dict[str, Any], campaign: str | None = None) -> dict[str, 
     return {"label": label, "campaign": campaign, "settings": dict(settings)}
 
 
+def worlds(*configs) -> dict[str, dict[str, Any]]:
+    """How each run's world is judged (measure, direction, episode limit, solved threshold),
+    by its name in the results' ``env`` column: what the analysis reads without Gymnasium."""
+    return {cfg.env.world: cfg.env.facts() for cfg in configs}
+
+
 def manifest(
-    config: dict, seeds: list[int], variant_record: dict[str, Any] | None = None
+    config: dict,
+    seeds: list[int],
+    variant_record: dict[str, Any] | None = None,
+    world_facts: dict[str, dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
     """A results directory's manifest: the resolved config and its hash, the seeds, what
-    distinguishes the run (``variant``: none given, the plain defaults) and the provenance."""
-    return {
+    distinguishes the run (``variant``: none given, the plain defaults), how its worlds are
+    judged (``worlds``, see ``worlds``) and the provenance."""
+    record = {
         "config": config,
         "config_hash": config_hash(config),
         "seeds": seeds,
         "variant": variant_record if variant_record is not None else variant({}),
         **provenance(),
     }
+    if world_facts:
+        record["worlds"] = world_facts
+    return record
