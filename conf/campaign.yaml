@@ -9,8 +9,11 @@ defaults:
   - campaign: quick
   # preset=default|original (conf/preset/) wins over the campaign's own preset; none: the campaign's
   - optional preset: null
+  # env=<world> (conf/env/), e.g. env=gym env.id=Pendulum-v1: the campaign's worlds become that one
+  - optional env: null
 
 preset: null
+env: null
 out: runs/${campaign.name}  # the campaign directory: manifest.json, chunks/*.parquet
                            # (under -m: each sweep point's own directory, see hydra.sweep)
 checkpoint_every: 50  # episodes between checkpoints of a running chunk

@@ -24,12 +24,14 @@ from typing import Any, NoReturn
 import envs
 from nfac import checks
 from nfac.campaign.spec import Campaign, CampaignError
+from nfac.config import from_dict
 from nfac.store.results import (
     config_hash,
     differences,
     manifest,
     provenance,
     variant,
+    worlds,
     write_json,
 )
 
@@ -126,6 +128,8 @@ def prepare(out: Path, campaign: Campaign, fresh: bool, session: dict[str, Any])
         campaign = dataclasses.replace(campaign, segments=tuple(record.get("seed_segments", [])))
     else:
         record = manifest(campaign.config(), campaign.seeds(), named)
+    # how each world is judged, for the report (no Gymnasium needed to read it)
+    record["worlds"] = worlds(*(from_dict(run) for run in campaign.runs.values()))
     # what distinguishes it, kept from the first session (a campaign begun before variants were
     # recorded gets it now: its config has not changed)
     record.setdefault("variant", named)

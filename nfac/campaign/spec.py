@@ -12,8 +12,8 @@ from typing import Any
 from nfac.campaign.worker import Chunk
 from nfac.config import (
     AGENTS,
+    ENV_NAMES,
     PRESETS,
-    WORLDS,
     ConfigError,
     TrainConfig,
     compose_plain,
@@ -106,8 +106,9 @@ def _check(ok: bool, name: str, value: Any, allowed: str) -> None:
     require(ok, name, value, allowed, CampaignError)
 
 
-def define(spec: dict[str, Any]) -> Campaign:
-    """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict).
+def define(spec: dict[str, Any], env: dict[str, Any] | None = None) -> Campaign:
+    """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict); ``env`` (the
+    command's ``env=gym env.id=Pendulum-v1``, as a dict) replaces its worlds by that one.
 
     Each run's config: the agent's defaults, then per-world defaults, then the ``preset``'s
     settings (via Hydra's config groups, as ``nfac-train`` composes them), then a tuned file if
@@ -118,6 +119,8 @@ def define(spec: dict[str, Any]) -> Campaign:
         raise CampaignError(f"unknown campaign setting {unknown[0]}; known: {', '.join(SETTINGS)}")
     name, seed, seeds = spec.get("name"), spec.get("seed", 0), spec.get("seeds")
     agents, worlds = list(spec.get("agents") or []), list(spec.get("worlds") or [])
+    if env:
+        worlds = [env["name"]]
     episodes, overrides = dict(spec.get("episodes") or {}), dict(spec.get("overrides") or {})
     chunk_size, preset = spec.get("chunk_size", 25), spec.get("preset", "default")
     _check(preset in PRESETS, "preset", preset, f"one of {', '.join(PRESETS)}")
@@ -126,16 +129,16 @@ def define(spec: dict[str, Any]) -> Campaign:
     _check(is_int(seeds) and seeds >= 1, "campaign.seeds", seeds, "an integer >= 1")
     _check(is_int(chunk_size) and chunk_size >= 1, "campaign.chunk_size", chunk_size, ">= 1")
     _check(bool(agents), "campaign.agents", agents, f"a list of {', '.join(AGENTS)}")
-    _check(bool(worlds), "campaign.worlds", worlds, f"a list of {', '.join(WORLDS)}")
+    _check(bool(worlds), "campaign.worlds", worlds, f"a list of {', '.join(ENV_NAMES)}")
     for agent in agents:
         _check(agent in AGENTS, "campaign.agents", agent, f"one of {', '.join(AGENTS)}")
     for world in worlds:
-        _check(world in WORLDS, "campaign.worlds", world, f"one of {', '.join(WORLDS)}")
+        _check(world in ENV_NAMES, "campaign.worlds", world, f"one of {', '.join(ENV_NAMES)}")
         n = episodes.get(world)
         _check(is_int(n) and n >= 1, f"campaign.episodes.{world}", n, "an integer >= 1")
     # keys for agents or worlds left out of this campaign are fine (e.g. campaign.agents=[nfac]);
     # nfac-campaign refuses those its command line gives (nfac.cli.campaign)
-    keys = [*AGENTS, *(f"{a}-{w}" for a in AGENTS for w in WORLDS)]
+    keys = [*AGENTS, *(f"{a}-{w}" for a in AGENTS for w in ENV_NAMES)]
     for key, entry in overrides.items():
         _check(key in keys, "campaign.overrides key", key, f"one of {', '.join(keys)}")
         shape = f"a mapping of {', '.join(OVERRIDE_KEYS)}"
@@ -151,7 +154,7 @@ def define(spec: dict[str, Any]) -> Campaign:
     for agent in agents:
         for world in worlds:
             extra = (overrides.get(agent), overrides.get(f"{agent}-{world}"))
-            plain = compose_run(agent, world, *extra, preset=preset)
+            plain = compose_run(agent, world, *extra, preset=preset, env=env)
             plain.update(seed=seed, population=seeds, episodes=episodes[world])
             try:
                 plain, record = _tuned(plain, extra)
@@ -172,11 +175,17 @@ def _tuned(plain: dict, extra: tuple[dict | None, ...]) -> tuple[dict, dict | No
 
 
 def compose_run(
-    agent: str, world: str, *overrides: dict | None, preset: str = "default"
+    agent: str,
+    world: str,
+    *overrides: dict | None,
+    preset: str = "default",
+    env: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """``conf/train.yaml`` for this agent, world and preset (composed as ``nfac-train`` composes
-    it), with dict overrides merged on top."""
-    merged = compose_plain([f"agent={agent}", f"env={world}", f"preset={preset}"])
+    it, with ``env``'s settings: ``{"name": "gym", "id": "Pendulum-v1"}``), with dict overrides
+    merged on top."""
+    settings = [f"env.{k}={v}" for k, v in (env or {}).items() if k != "name" and v != ""]
+    merged = compose_plain([f"agent={agent}", f"env={world}", f"preset={preset}", *settings])
     for extra in overrides:
         if extra:
             merged = _merge(merged, extra)

@@ -23,8 +23,9 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from envs.gym_tasks import GYM
 from nfac.config import from_dict
-from nfac.engine.population import PopulationRun
+from nfac.engine.baselines import make_run, resumable
 from nfac.engine.threads import limit_threads
 from nfac.store import checkpoint, policy
 from nfac.store.results import atomic_write, config_hash, write_json
@@ -114,6 +115,8 @@ def run_chunk(
         done = int(run.episodes.sum())
         result.resumed_at = int(run.episodes.min())
         progress = _Progress(files.progress, done, parent)
+        if not run.resumable:  # SB3's models, a Gymnasium task's envs: no checkpoint holds them
+            run.run(progress)
         while not run.finished:
             # every agent stops at the next multiple of checkpoint_every, then the run is saved
             low = int(run.episodes[~run.done].min())
@@ -145,16 +148,17 @@ def run_chunk(
     return result
 
 
-def _restore(chunk: Chunk, ckpt: Path, result: ChunkResult) -> PopulationRun:
+def _restore(chunk: Chunk, ckpt: Path, result: ChunkResult):
     """The chunk's run from its checkpoint, or a new one. A checkpoint that is damaged, of
-    another run, or holds a pickle (never loaded) is noted and the chunk starts again."""
+    another run, or holds a pickle (never loaded) is noted and the chunk starts again. A run
+    that cannot be checkpointed (``resumable`` false) always starts again."""
     cfg = from_dict(chunk.config)
-    if ckpt.is_file():
+    if ckpt.is_file() and resumable(cfg):
         try:
             return checkpoint.load(cfg, list(chunk.seeds), ckpt)
         except checkpoint.CheckpointError as e:
             result.notes.append(f"checkpoint refused ({e}); started again")
-    return PopulationRun(cfg, seeds=list(chunk.seeds))
+    return make_run(cfg, seeds=list(chunk.seeds))
 
 
 def write_chunk(df: pd.DataFrame, path: Path, chunk: Chunk) -> None:
@@ -196,8 +200,10 @@ def chunk_problem(path: Path, chunk: Chunk) -> str | None:
     if not need <= set(df):
         return f"missing columns {sorted(need - set(df))}"
     run = chunk.config
-    if set(df.agent) != {run["agent"]["name"]} or set(df.env) != {run["env"]["name"]}:
+    world = run["env"]["id"] if run["env"]["name"] == GYM else run["env"]["name"]
+    if set(df.agent) != {run["agent"]["name"]} or set(df.env) != {world}:
         return "of another agent or world"
+    step_budget = run["agent"].get("steps") is not None  # seeds may end with fewer episodes
     if sorted(df.seed.unique().tolist()) != sorted(chunk.seeds):
         return "of other seeds"
     for _, rows in df.sort_values("episode").groupby("seed"):
@@ -206,7 +212,8 @@ def chunk_problem(path: Path, chunk: Chunk) -> str | None:
             return "missing or repeating episodes"
         if len(episodes) > run["episodes"]:
             return "of more episodes than the run"
-        if len(episodes) < run["episodes"] and not bool(rows.diverged.iloc[-1]):
+        short = len(episodes) < run["episodes"] and not step_budget
+        if short and not bool(rows.diverged.iloc[-1]):
             return "short of episodes (truncated)"
     return None
 

@@ -70,6 +70,7 @@ class CampaignCommand:
 
     campaign: Any = MISSING
     preset: str | None = None
+    env: Any = None  # env=gym env.id=<id> (conf/env/): the campaign's one world
     out: str = MISSING
     checkpoint_every: int = MISSING
     fresh: bool = MISSING
@@ -143,7 +144,7 @@ def define_command(plain: dict[str, Any], given: list[str] = ()) -> Campaign:
     spec = dict(plain["campaign"])
     if plain.get("preset") is not None:
         spec["preset"] = plain["preset"]
-    campaign = define(spec)
+    campaign = define(spec, plain.get("env"))
     runs = sorted(campaign.runs)
     agents = {run["agent"]["name"] for run in campaign.runs.values()}
     for name in _override_targets(given):

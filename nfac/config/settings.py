@@ -269,7 +269,7 @@ class Sb3Config:
         require(not unset, f"agent.{unset[0] if unset else ''}", None, "set (validate fills it)")
         if self.steps is not None:
             require(is_int(self.steps) and self.steps >= 1, "agent.steps", self.steps, ">= 1")
-        require(0 < self.learning_rate, "agent.learning_rate", self.learning_rate, "> 0")
+        require(self.learning_rate > 0, "agent.learning_rate", self.learning_rate, "> 0")
         require(0 < self.gamma <= 1, "agent.gamma", self.gamma, "in (0, 1]")
         _counts(self, "batch_size", "n_envs")
         require(

@@ -94,7 +94,8 @@ class BaselineRun:
     face as ``PopulationRun`` for the commands and the campaign workers (``run``, ``frame``,
     ``episodes``, ``done``, ``finished``), and ``models``: each seed's final model as SB3's zip."""
 
-    resumable = False  # a model trains to its budget in one go: no checkpoint holds it
+    resumable = False  # no checkpoint holds a model part-way
+    pausable = False  # a model trains to its budget in one go (run(until=) cannot cut it)
 
     def __init__(self, cfg: TrainConfig, seeds: list[int] | None = None):
         self.cfg = cfg
@@ -242,6 +243,14 @@ def episode_counter(run: BaselineRun, i: int, seed: int, progress):
             return bool(run.episodes[self.i] < budget)
 
     return Episodes(run, i, seed, progress)
+
+
+def resumable(cfg: TrainConfig) -> bool:
+    """Whether a checkpoint can hold ``cfg``'s run: the engine's agents on the paper's worlds
+    (arrays); not SB3's models, nor a Gymnasium task's envs (their state lives inside them)."""
+    from nfac.config import SB3_AGENTS
+
+    return cfg.agent.name not in SB3_AGENTS and cfg.env.name != GYM
 
 
 def make_run(cfg: TrainConfig, seeds: list[int] | None = None):

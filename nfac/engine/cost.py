@@ -11,12 +11,13 @@ prints with the numbers (``Sample.assumption``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
 
 from nfac.config import TrainConfig
-from nfac.engine.population import PopulationRun
+from nfac.engine.baselines import make_run
 from nfac.engine.threads import limit_threads
 
 MILESTONES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)  # fractions of a run's episodes
@@ -89,7 +90,7 @@ def measure(
     populations, samples = {}, {}
     for name, cfg in runs.items():
         n = min(seeds if isinstance(seeds, int) else seeds[name], cfg.population)
-        populations[name] = PopulationRun(cfg, seeds=list(range(cfg.seed, cfg.seed + n)))
+        populations[name] = make_run(cfg, seeds=list(range(cfg.seed, cfg.seed + n)))
         samples[name] = Sample(name, cfg.episodes, n)
     weight = weight or {name: cfg.population for name, cfg in runs.items()}
     spent = 0.0
@@ -111,14 +112,32 @@ def measure(
     return samples
 
 
-def _advance(run: PopulationRun, sample: Sample, until: int) -> float:
-    """Train the sample to ``until`` episodes; its window timed. Returns the CPU-seconds."""
+def _advance(run, sample: Sample, until: int) -> float:
+    """Train the sample to ``until`` episodes; its window timed. Returns the CPU-seconds. A run
+    that cannot stop part-way (SB3's models) trains afresh to ``until``, and the window is
+    what that cost beyond the sample's previous ones."""
+    if not run.pausable:
+        return _advance_afresh(run, sample, until)
     start = sample.reached
     cpu = time.process_time()
     df = run.run(until=until)
     cpu = time.process_time() - cpu
     new = df[df.episode > start]
     sample.windows.append(Window(start, until, cpu, len(new), float(new.steps.mean())))
+    return cpu
+
+
+def _advance_afresh(run, sample: Sample, until: int) -> float:
+    cfg = dataclasses.replace(run.cfg, episodes=until)
+    cpu = time.process_time()
+    df = make_run(cfg, seeds=[int(s) for s in run.seeds]).run()
+    cpu = time.process_time() - cpu
+    start, before = sample.reached, sum(w.cpu for w in sample.windows)
+    new = df[df.episode > start]
+    window = Window(start, until, max(cpu - before, 0.0), len(new), float(new.steps.mean()))
+    sample.windows.append(window)
+    if until >= run.cfg.episodes:
+        run.done[:] = True  # sampled to its end
     return cpu
 
 

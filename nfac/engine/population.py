@@ -198,6 +198,8 @@ class PopulationRun:
         state.pop("_cpu_started", None)
         return state
 
+    pausable = True  # run(until=) stops every agent at an episode and goes on from there
+
     @property
     def resumable(self) -> bool:
         """Whether a checkpoint can hold the run: the paper's worlds' state is arrays; a

@@ -105,6 +105,11 @@ def _jsonable(state: dict) -> dict:
 
 def save(run: PopulationRun, path: str | Path) -> None:
     """Write ``run``'s checkpoint to ``path`` (an ``.npz`` file)."""
+    if not run.resumable:
+        raise CheckpointError(
+            f"a run on {run.cfg.env.world} cannot be checkpointed: its world's state lives "
+            "inside Gymnasium's envs"
+        )
     saver = _Saver()
     tree = {
         "format": FORMAT,
