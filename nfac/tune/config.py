@@ -11,7 +11,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from envs.tasks import TASKS
 from nfac import checks
 from nfac.config import ConfigError, TrainConfig, from_dict, require, to_config
 from nfac.tune.objective import OBJECTIVE
@@ -151,7 +150,7 @@ class TuneConfig:
 
     @property
     def direction(self) -> str:
-        return "minimize" if TASKS[self.world].lower_is_better else "maximize"
+        return "minimize" if self.train.env.facts()["lower_is_better"] else "maximize"
 
     def setup(self) -> dict[str, Any]:
         """What gives a trial's score its meaning; a resumed study must match it."""

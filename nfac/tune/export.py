@@ -84,7 +84,7 @@ def baseline(study: optuna.Study) -> FrozenTrial | None:
 
 def _fresh_run(train: TrainConfig, seeds: list[int]) -> dict[str, Any]:
     value, df = evaluate(train, seeds)
-    return {"fresh_score": value, **outcome(df, train.env.name, seeds)}
+    return {"fresh_score": value, **outcome(df, train.env.facts(), seeds)}
 
 
 def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
@@ -186,6 +186,7 @@ def tuned_yaml(
     p = provenance()
     v = p["versions"]
     sense = "lower is better" if cfg.direction == "minimize" else "higher is better"
+    task = f" env.id={cfg.train.env.id}" if cfg.train.env.id else ""
     lines = [
         f"# {cfg.train.agent.name} on {cfg.world} (preset={cfg.train.preset}), tuned by "
         f"nfac-tune ({datetime.now().astimezone().isoformat(timespec='seconds')}).",
@@ -193,7 +194,7 @@ def tuned_yaml(
         f"# versions: nfac-platform {v.get('nfac-platform')}, optuna {v.get('optuna')}, "
         f"torch {v.get('torch')}, mujoco {v.get('mujoco')}, python {v.get('python')}; "
         f"git {p['git_commit'] or 'unknown'}{' (dirty)' if p['git_dirty'] else ''}.",
-        f"# use: nfac-train env={cfg.world} agent={cfg.train.agent.name} "
+        f"# use: nfac-train env={cfg.world}{task} agent={cfg.train.agent.name} "
         f"preset={cfg.train.preset} tuned=<this file> (its agent settings replace the "
         "defaults; the manifest records the file's hash).",
     ]

@@ -1,4 +1,5 @@
-"""Declarative Optuna search spaces: ``sweeps/spaces/<agent>-<world>.yaml``.
+"""Declarative Optuna search spaces: ``sweeps/spaces/<agent>-<world>.yaml``, or an agent's for
+every world, ``sweeps/spaces/<agent>.yaml`` (the SB3 agents').
 
 A space maps agent settings (``nfac.config``) to distributions::
 
@@ -96,6 +97,9 @@ def load_space(name: str | Path) -> SearchSpace:
     path = Path(name)
     if path.suffix not in (".yaml", ".yml"):
         path = spaces_dir() / f"{name}.yaml"
+        agent_wide = spaces_dir() / f"{name.split('-')[0]}.yaml"  # an agent's, for any world
+        if not path.is_file() and agent_wide.is_file():
+            path = agent_wide
         if not path.is_file():
             known = ", ".join(sorted(p.stem for p in spaces_dir().glob("*.yaml")))
             raise SpaceError(f"no search space {name!r} in {spaces_dir()}; known: {known}")
@@ -114,9 +118,10 @@ def parse_space(data: Any, source: str = "<dict>") -> SearchSpace:
     """Check a space given as plain data (``{name: {type: ..., ...}}``)."""
     if not isinstance(data, dict) or not data:
         raise SpaceError(f"search space {source}: must be a non-empty mapping of parameter specs")
-    owner = {  # each agent setting, and one agent that has it (for checking its values)
-        f.name: agent for agent, cls in AGENT_CONFIGS.items() for f in dataclasses.fields(cls)
-    }
+    owner: dict[str, str] = {}  # each agent setting, and the first agent that has it
+    for agent, cls in AGENT_CONFIGS.items():  # (for checking its values)
+        for f in dataclasses.fields(cls):
+            owner.setdefault(f.name, agent)
     known = set(owner) - _FIXED
     params = []
     for name, spec in data.items():

@@ -30,7 +30,7 @@ def objective(cfg: TuneConfig, trial: optuna.Trial) -> float:
     train = with_agent(cfg.train, cfg.space.suggest(trial))
 
     def report(value: float, episode: int, df: pd.DataFrame) -> None:
-        for key, item in outcome(df, cfg.world, cfg.seeds).items():
+        for key, item in outcome(df, cfg.train.env.facts(), cfg.seeds).items():
             trial.set_user_attr(key, item)
         trial.report(value, episode)
         if episode < cfg.train.episodes and trial.should_prune():

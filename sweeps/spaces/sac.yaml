@@ -1,0 +1,9 @@
+# SB3's SAC on any world (nfac-tune agent=sac env=gym env.id=Pendulum-v1): the settings
+# rl-baselines3-zoo's own tuning varies most (its hyperparams_opt.py), in ranges that hold the
+# zoo's values for the standard tasks (conf/zoo/sac.yaml). Types: float | int | categorical.
+learning_rate: {type: float, low: 1.0e-5, high: 1.0e-2, log: true}
+gamma: {type: float, low: 0.9, high: 0.9999}
+batch_size: {type: categorical, choices: [64, 128, 256, 512]}
+tau: {type: float, low: 0.001, high: 0.05, log: true}
+learning_starts: {type: int, low: 0, high: 10000, step: 100}
+train_freq: {type: categorical, choices: [1, 4, 8, 32]}
