@@ -27,7 +27,10 @@ _RC = {"svg.hashsalt": "nfac-report"}  # reproducible SVG element ids
 
 
 def x_limit(last_episode: int, spec: EnvSpec) -> int:
-    """The paper's axis when the data reaches it, the data's range when it is shorter."""
+    """The paper's axis when the data reaches it, the data's range when it is shorter (or the
+    world is not the paper's)."""
+    if not spec.paper_episodes:
+        return last_episode
     return spec.paper_episodes if last_episode >= spec.paper_episodes else last_episode
 
 
@@ -83,7 +86,8 @@ def draw_figure2(frame: pd.DataFrame) -> Figure:
                 zorder=3 + k,  # later curves (dashed, thinner) on top: coinciding ones show
             )
             ax.get_lines()[-1].set_linestyle(dashes)
-        ax.set_ylim(0, HORIZON * 1.03)
+        if spec.measure == "steps":  # a return's range is the task's: the data's limits
+            ax.set_ylim(0, HORIZON * 1.03)
         ax.set_ylabel(spec.ylabel)
         _note_coinciding(ax, rows, "best")
 

@@ -24,7 +24,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 
 from analysis.manifests import Coverage, coverage, distinguish, recorded_label
-from analysis.spec import ENVS
+from analysis.spec import ENVS, add_tasks
 
 PathLike = str | os.PathLike[str]
 
@@ -37,7 +37,13 @@ REQUIRED = {
     "steps": "integer",
     "goal": "bool",
 }
-OPTIONAL = {"best": "integer", "diverged": "bool", "label": "string", "variant": "string"}
+OPTIONAL = {
+    "best": "number",
+    "measure": "number",
+    "diverged": "bool",
+    "label": "string",
+    "variant": "string",
+}
 
 RUN = ["env", "agent", "label", "seed"]  # one run; `label` defaults to the agent name
 CURVE = ["env", "agent", "label"]  # one curve in the figures = all runs of a label
@@ -85,9 +91,11 @@ def load_store(paths: Sources) -> ResultsStore:
     ``(label, path)`` pairs or a mapping ``{label: path}`` name each path's variant."""
     targets = _expand(paths)
     files, given = find_result_files(targets)
-    parts = [_check_schema(_read_parquet(f), f) for f in files]
     homes = [_manifest_path(f) for f in files]
     manifests = {h: Manifest(h, _read_json(h)) for h in dict.fromkeys(homes) if h is not None}
+    for m in manifests.values():  # the Gymnasium tasks they trained on: how each is judged
+        add_tasks(m.data.get("worlds") or {})
+    parts = [_check_schema(_read_parquet(f), f) for f in files]
     variants = _variants(parts, homes, manifests, given)
     for part, name in zip(parts, variants, strict=True):
         if "variant" not in part.columns:
@@ -341,7 +349,13 @@ def _check_schema(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
     if unknown:
         raise ResultsError(
             f"{path}: unknown env {unknown[0]!r}; the analysis knows {', '.join(ENVS)} "
-            "(add an EnvSpec to analysis/spec.py for a new world)"
+            "(a Gymnasium task's results need their manifest.json beside them, which says how "
+            "the task is judged; for a new world add an EnvSpec to analysis/spec.py)"
+        )
+    tasks = [e for e in frame["env"].unique() if ENVS[e].measure != "steps"]
+    if tasks and "measure" not in frame.columns:
+        raise ResultsError(
+            f"{path}: the {tasks[0]} results have no 'measure' column; regenerate them"
         )
     for column, low in (("episode", 1), ("steps", 0)):
         bad = frame[column] < low
@@ -370,6 +384,9 @@ def _coerce(column: pd.Series, kind: str, path: Path) -> pd.Series:
             return column.astype(str)
     elif kind == "integer" and pd.api.types.is_integer_dtype(dtype):
         return column.astype("int64")
+    elif kind == "number" and pd.api.types.is_numeric_dtype(dtype):
+        if not pd.api.types.is_bool_dtype(dtype):
+            return column
     elif kind == "bool" and pd.api.types.is_bool_dtype(dtype):
         return column.astype(bool)
     raise ResultsError(
@@ -421,13 +438,20 @@ def _check_episodes(frame: pd.DataFrame, files: list[Path]) -> None:
 
 
 def _with_best(frame: pd.DataFrame, files: list[Path]) -> pd.DataFrame:
-    """Best-so-far steps per run: running min on lower-is-better worlds, running max otherwise."""
-    runs = frame.groupby(RUN, sort=False)["steps"]
+    """Best-so-far measure per run: running min on lower-is-better worlds, running max
+    otherwise; the measure is ``steps`` on the paper's worlds (whole numbers) and ``measure``
+    (the return) on a Gymnasium task."""
+    on_steps = frame["env"].map(lambda e: ENVS[e].measure == "steps").to_numpy()
+    values = frame["steps"].astype(float)
+    if not on_steps.all():
+        values = values.where(on_steps, frame["measure"].astype(float))
+    runs = values.groupby([frame[c] for c in RUN], sort=False)
     lower_envs = [name for name, spec in ENVS.items() if spec.lower_is_better]
     lower = frame["env"].isin(lower_envs).to_numpy()
-    best = np.where(lower, runs.cummin(), runs.cummax()).astype("int64")
+    best = np.where(lower, runs.cummin(), runs.cummax())
+    best = best.astype("int64") if on_steps.all() else best
     if "best" in frame.columns:
-        wrong = frame["best"].to_numpy() != best
+        wrong = ~np.isclose(frame["best"].to_numpy(dtype=float), best, rtol=0, atol=1e-9)
         if wrong.any():
             i = int(np.flatnonzero(wrong)[0])
             row = frame.iloc[i]

@@ -129,6 +129,8 @@ def coverage(
     try:
         for run in config["runs"].values():
             agent, env = run["agent"]["name"], run["env"]["name"]
+            if env == "gym":  # a Gymnasium task: the results name it by its id
+                env = str(run["env"]["id"]).strip().lower()
             for seed in range(run["seed"], run["seed"] + run["population"]):
                 expected[agent, env, seed] = int(run["episodes"])
     except (KeyError, TypeError, AttributeError, ValueError):

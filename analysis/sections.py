@@ -42,7 +42,8 @@ def subtitle(store: ResultsStore) -> str:
     per_curve = f"{lo if lo == hi else f'{lo}-{hi}'} runs per curve (the paper: {PAPER_RUNS})"
     last = frame.groupby("env")["episode"].max()
     episodes = ", ".join(
-        f"{spec.display} {last[spec.name]} episodes (the paper: {spec.paper_episodes})"
+        f"{spec.display} {last[spec.name]} episodes"
+        + (f" (the paper: {spec.paper_episodes})" if spec.paper_episodes else "")
         for spec in worlds_in(frame["env"])
     )
     presets = run_presets(store)
@@ -109,7 +110,10 @@ def key_numbers_section(key_numbers: pd.DataFrame) -> Section:
 
 def figure2_section(png: Path, worlds: Sequence[EnvSpec]) -> Section:
     best = _by_direction(worlds, "running minimum on {world}", "running maximum on {world}", ", ")
-    axes = ", ".join(f"{spec.display} 0-{spec.paper_episodes}" for spec in worlds)
+    axes = ", ".join(
+        f"{spec.display} 0-{spec.paper_episodes}" for spec in worlds if spec.paper_episodes
+    )
+    axes = axes or "none of these worlds is the paper's"
     return Section(
         "Figure 2, recreated",
         [

@@ -19,9 +19,10 @@ class EnvSpec:
     name: str  # as in the results' `env` column
     display: str  # the world's name in figures and prose
     lower_is_better: bool  # Acrobot: steps to the goal; Cartpole: steps the pole stayed up
-    paper_episodes: int  # x-axis extent of the paper's Figure 2 panel
+    paper_episodes: int  # x-axis extent of the paper's Figure 2 panel (0: not a paper world)
     ylabel: str
     goal_text: str  # what "goal" means, for success-rate captions
+    measure: str = "steps"  # the column best-so-far follows: steps, or a task's return
 
     @property
     def title(self) -> str:
@@ -49,6 +50,35 @@ ENVS: dict[str, EnvSpec] = {
 }
 
 
+def task_spec(facts: dict) -> EnvSpec:
+    """A Gymnasium task's spec from the facts its manifest records (``worlds``: measure,
+    direction, solved threshold), so that the analysis reads it without Gymnasium."""
+    threshold = facts.get("threshold")
+    goal = (
+        f"reached the solved return {threshold:g}"
+        if threshold is not None
+        else "reached a solved return (none is conventional for it)"
+    )
+    return EnvSpec(
+        name=str(facts["name"]).strip().lower(),
+        display=str(facts["name"]),
+        lower_is_better=bool(facts.get("lower_is_better", False)),
+        paper_episodes=0,
+        ylabel="best-so-far episode return",
+        goal_text=goal,
+        measure="measure",
+    )
+
+
+def add_tasks(facts: dict[str, dict]) -> None:
+    """Make the Gymnasium tasks a manifest records (``worlds``) known to the analysis; the
+    paper's worlds keep the specs above."""
+    for item in facts.values():
+        if isinstance(item, dict) and item.get("measure") == "return" and "name" in item:
+            spec = task_spec(item)
+            ENVS.setdefault(spec.name, spec)
+
+
 def worlds_in(envs) -> list[EnvSpec]:
     """The worlds among `envs` (names, e.g. a frame's ``env`` column), in the paper's order."""
     present = set(envs)
@@ -56,8 +86,15 @@ def worlds_in(envs) -> list[EnvSpec]:
 
 
 # Curves are ordered the same way in every figure and table.
-AGENT_ORDER = ("nfac", "cacla", "random")
-AGENT_NAMES = {"nfac": "NFAC", "cacla": "CACLA", "random": "Random"}
+AGENT_ORDER = ("nfac", "cacla", "random", "ppo", "sac", "td3")
+AGENT_NAMES = {
+    "nfac": "NFAC",
+    "cacla": "CACLA",
+    "random": "Random",
+    "ppo": "PPO",  # Stable-Baselines3's
+    "sac": "SAC",
+    "td3": "TD3",
+}
 
 
 def display_name(label: str) -> str:
