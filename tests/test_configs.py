@@ -16,7 +16,9 @@ from envs.tasks import TASKS
 from nfac.config import (
     AGENT_CONFIGS,
     AGENTS,
+    ENGINE_AGENTS,
     PRESETS,
+    SB3_AGENTS,
     WORLDS,
     ConfigError,
     EnvConfig,
@@ -40,7 +42,9 @@ def test_every_agent_world_and_preset_composes_and_validates(agent, world, prese
 @pytest.mark.parametrize("world", WORLDS)
 def test_the_random_agent_shares_the_learning_agents_control_period(world):
     for preset in PRESETS:
-        periods = {a: compose(a, world, f"preset={preset}").agent.decision_each for a in AGENTS}
+        periods = {
+            a: compose(a, world, f"preset={preset}").agent.decision_each for a in ENGINE_AGENTS
+        }
         assert len(set(periods.values())) == 1, (preset, periods)
 
 
@@ -55,6 +59,7 @@ def test_the_cli_line_overrides_the_preset():
         ("nfac", "cartpole", "preset=original"),
         ("cacla", "acrobot", "preset=original", "agent.gamma=0.95"),
         ("random", "acrobot"),
+        ("sac", "gym", "env.id=Pendulum-v1", "agent.tau=0.02"),
     ],
 )
 def test_python_compose_equals_the_command_line_field_by_field(args):
@@ -73,6 +78,18 @@ def test_python_compose_equals_the_command_line_field_by_field(args):
     assert dataclasses.asdict(cli) == dataclasses.asdict(compose(agent, world, *overrides))
 
 
+@pytest.mark.parametrize("agent", AGENTS)
+def test_every_agent_has_a_search_space_for_every_world(agent):
+    """``nfac-tune`` needs a space for each agent it tunes: the learners per world, SB3's agents
+    one for every world (``sweeps/spaces/<agent>.yaml``); the random agent learns nothing."""
+    from nfac.tune.space import load_space
+
+    if agent == "random":
+        return
+    for world in (*WORLDS, "gym"):
+        assert load_space(f"{agent}-{world}").params
+
+
 @pytest.mark.parametrize("world", WORLDS)
 @pytest.mark.parametrize("agent", AGENTS)
 def test_the_config_classes_hold_the_defaults_the_command_line_composes(agent, world):
@@ -81,7 +98,10 @@ def test_the_config_classes_hold_the_defaults_the_command_line_composes(agent, w
     per_world = resources.files("conf").joinpath("per_world", f"{agent}-{world}.yaml")
     values = yaml.safe_load(per_world.read_text()) if per_world.is_file() else {}
     cfg = compose(agent, world)
-    assert cfg.agent == AGENT_CONFIGS[agent](**values)
+    want = AGENT_CONFIGS[agent](**values)
+    if agent in SB3_AGENTS:  # its unset settings: the zoo's for the world, else SB3's defaults
+        want = want.resolved(world)
+    assert cfg.agent == want
     assert cfg.env == EnvConfig(world)
 
 
@@ -99,7 +119,8 @@ def test_each_agent_carries_only_its_own_settings():
 def test_the_registries_agree():
     """Agent and world names exist once per layer, pinned here: the config's, the engine's and
     the worlds'."""
-    assert tuple(AGENT_CLASSES) == AGENTS
+    assert tuple(AGENT_CLASSES) == ENGINE_AGENTS
+    assert (*ENGINE_AGENTS, *SB3_AGENTS) == AGENTS
     assert tuple(envs.WORLDS) == WORLDS
     for world in WORLDS:
         assert EnvConfig(world).exploration == TASKS[world].exploration

@@ -213,7 +213,7 @@ def episode_counter(run: BaselineRun, i: int, seed: int, progress):
 
     class Episodes(BaseCallback):
         """Records each ended episode (SB3's ``Monitor`` puts it in the step's info) and stops
-        training once the run's ``episodes`` have ended."""
+        training once the run's ``episodes`` have ended, or its ``agent.steps``."""
 
         def __init__(self, run: BaselineRun, i: int, seed: int, progress):
             super().__init__()
@@ -240,7 +240,10 @@ def episode_counter(run: BaselineRun, i: int, seed: int, progress):
                 )
                 if self.progress is not None:
                     self.progress(1, int(run.reached.sum()))
-            return bool(run.episodes[self.i] < budget)
+            steps = run.cfg.agent.steps  # PPO would finish its rollout past it otherwise
+            return bool(run.episodes[self.i] < budget) and (
+                steps is None or self.num_timesteps < steps
+            )
 
     return Episodes(run, i, seed, progress)
 
