@@ -27,14 +27,16 @@ hydra:
 
         nfac-train                                          NFAC on Acrobot, 16 seeds, 300 episodes
         nfac-train env=cartpole agent=cacla seed=0 population=8 episodes=100
+        nfac-train env=gym env.id=Pendulum-v1 agent=sac population=2 agent.steps=20000
         nfac-train agent=cacla agent.alpha_actor=0.05 agent.variance=true
         nfac-train -m env=acrobot,cartpole agent=nfac,cacla hydra/launcher=joblib
         nfac-train -m hydra/launcher=slurm hydra.launcher.partition=cpu seed=0,16,32
         nfac-train --cfg job agent=cacla                   show the composed config, run nothing
 
       Settings (KEY=VALUE; `--cfg job` shows every agent key with its value):
-        env=acrobot|cartpole      the world (conf/env/)
-        agent=nfac|cacla|random   the learner (conf/agent/); agent.KEY=VALUE sets one of its keys
+        env=acrobot|cartpole|gym  the world (conf/env/); env=gym env.id=Pendulum-v1: a Gymnasium task
+        agent=nfac|cacla|random|ppo|sac|td3   the learner (conf/agent/; ppo, sac, td3: SB3's, with
+                                  rl-baselines3-zoo's settings, conf/zoo/); agent.KEY=VALUE sets one
         preset=default|original   this platform's defaults, or the authors' code as it ran
         seed=0                    the population trains seeds seed .. seed + population - 1
         population=16             seeds trained together in this process

@@ -78,7 +78,9 @@ def gym_task(env_id: str) -> GymTask:
     observations, unbounded actions, no episode limit."""
     import gymnasium as gym
 
-    import envs  # noqa: F401  (registers the paper's worlds' ids)
+    from envs.registration import register
+
+    register()  # the paper's worlds' ids (nfac/Acrobot-v0, ...) are tasks too
 
     if not env_id:
         raise GymTaskError(

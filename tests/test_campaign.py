@@ -154,7 +154,10 @@ def test_definition_composes_defaults_and_overrides():
         ({"population": 3}, "unknown campaign setting population"),
         # the definition sets seeds and episodes: an override of them would be dropped
         ({"overrides": {"cacla-acrobot": {"seed": 4}}}, "campaign.overrides.cacla-acrobot.seed"),
-        ({"overrides": {"cacla-acrobt": {}}}, "must be one of nfac, cacla, random, nfac-acrobot"),
+        (
+            {"overrides": {"cacla-acrobt": {}}},
+            "must be one of nfac, cacla, random, ppo, sac, td3, nfac-acrobot",
+        ),
         ({"overrides": {"cacla": 3}}, "invalid campaign.overrides.cacla=3: must be a mapping"),
     ],
 )
@@ -336,7 +339,7 @@ def test_bad_runner_settings_are_one_line_errors(tmp_path):
     proc = nfac_campaign("campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "choose one of figure2, quick" in lines[0], proc.stderr
+    assert len(lines) == 1 and "choose one of figure2, gym, quick" in lines[0], proc.stderr
 
 
 def test_train_multirun_on_the_joblib_launcher(tmp_path):

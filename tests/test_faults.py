@@ -158,7 +158,7 @@ CASES = [
         "campaign-unknown-name-with-a-list",
         "nfac-campaign",
         ["campaign=nope", "campaign.agents=[nfac,cacla]", "out={tmp}/out"],
-        ["campaign", "choose one of figure2, quick"],
+        ["campaign", "choose one of figure2, gym, quick"],
         absent=["out"],
     ),
     Case(

@@ -115,9 +115,11 @@ def test_each_copy_is_seeded_from_its_own_stream_and_truncated_at_the_limit():
     pair.seed(rngs([7, 8]))
     alone.seed(rngs([8]))
     np.testing.assert_array_equal(pair.reset()[1], alone.reset()[0])
-    for step in range(5):
+    for _ in range(4):
         out = pair.step(np.zeros((2, 2)))
-    assert out.truncated.all() and not out.terminated.any() and step == 4
+        assert not (out.truncated.any() or out.terminated.any())
+    out = pair.step(np.zeros((2, 2)))  # the fifth step: the registered limit
+    assert out.truncated.all() and not out.terminated.any()
     with pytest.raises(RuntimeError, match="reset"):
         pair.step(np.zeros((2, 2)))
 

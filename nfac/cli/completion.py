@@ -1,7 +1,8 @@
 """Shell completion without the internal config groups.
 
 ``per_world`` and ``preset_agent`` are config groups only so that Hydra can fold per-world and
-preset values into ``agent``; a user never sets them (``preset=`` and ``tuned=`` are the user's
+preset values into ``agent`` (``zoo`` holds the SB3 agents' tables, which the settings read);
+a user never sets them (``preset=`` and ``tuned=`` are the user's
 choices). Hydra's completion plugin lists every group, so
 the commands filter its answer to a completion query (``-sc query=bash``, what the installed
 completion function calls) before it reaches the shell.
@@ -14,7 +15,7 @@ import io
 import sys
 from collections.abc import Callable
 
-INTERNAL = ("per_world", "preset_agent")
+INTERNAL = ("per_world", "preset_agent", "zoo")  # zoo: the SB3 agents' tables, read as data
 
 
 def _internal(word: str) -> bool:
