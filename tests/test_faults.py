@@ -158,7 +158,7 @@ CASES = [
         "campaign-unknown-name-with-a-list",
         "nfac-campaign",
         ["campaign=nope", "campaign.agents=[nfac,cacla]", "out={tmp}/out"],
-        ["campaign", "choose one of figure2, gym, quick"],
+        ["campaign", "choose one of figure2, figure2-tuned, gym, quick"],
         absent=["out"],
     ),
     Case(
@@ -240,6 +240,20 @@ CASES = [
         absent=["s", "runs"],
     ),
     # nfac-tune
+    Case(
+        "tune-sweep-point-refused-before-any-study",
+        "nfac-tune",
+        ["-m", "population=2,0", "out={tmp}/tune", "hydra.sweep.dir={tmp}/sweep"],
+        ["sweep point population=0", "invalid population=0"],
+        absent=["sweep", "tune", "multirun"],
+    ),
+    Case(
+        "tune-estimate-under-multirun",
+        "nfac-tune",
+        ["-m", "population=2,3", "estimate=true", "hydra.sweep.dir={tmp}/sweep"],
+        ["estimate=true estimates one study", "without -m"],
+        absent=["sweep", "runs", "multirun"],
+    ),
     Case(
         "tune-export-unwritable",
         "nfac-tune",
