@@ -185,6 +185,7 @@ def _check_command(plain: dict, args: list[str], run_dir: Path | None) -> None:
     for run in campaign.runs.values():
         chunk = dict(run, population=min(run["population"], campaign.chunk_size))
         checks.train_fits(from_dict(chunk), "campaign.chunk_size")
+        checks.agent_installed(run["agent"]["name"])
 
 
 def recalled(args: list[str]) -> list[str]:

@@ -82,7 +82,8 @@ def _closing_line(summary: dict[str, Any]) -> str:
 def _check_command(plain: dict[str, Any], args: list[str], run_dir: Path) -> None:
     """Everything ``nfac-tune`` refuses, checked before Hydra creates a directory."""
     checks.worlds_load()
-    tune_config(plain, agent_overrides(args))  # validated, resources and files included
+    cfg = tune_config(plain, agent_overrides(args))  # validated, resources and files included
+    checks.agent_installed(cfg.train.agent.name)
 
 
 def main() -> None:
