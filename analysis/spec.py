@@ -86,11 +86,13 @@ def worlds_in(envs) -> list[EnvSpec]:
 
 
 # Curves are ordered the same way in every figure and table.
-AGENT_ORDER = ("nfac", "cacla", "random", "ppo", "sac", "td3")
+AGENT_ORDER = ("nfac", "cacla", "random", "offnfac", "penfac", "ppo", "sac", "td3")
 AGENT_NAMES = {
     "nfac": "NFAC",
     "cacla": "CACLA",
     "random": "Random",
+    "offnfac": "Off-policy NFAC",
+    "penfac": "PeNFAC",
     "ppo": "PPO",  # Stable-Baselines3's
     "sac": "SAC",
     "td3": "TD3",

@@ -178,7 +178,7 @@ def test_the_tuned_figure2_campaign_runs_each_learner_on_its_studys_file(tmp_pat
         ({"overrides": {"cacla-acrobot": {"seed": 4}}}, "campaign.overrides.cacla-acrobot.seed"),
         (
             {"overrides": {"cacla-acrobt": {}}},
-            "must be one of nfac, cacla, random, ppo, sac, td3, nfac-acrobot",
+            "must be one of nfac, cacla, random, offnfac, penfac, ppo, sac, td3, nfac-acrobot",
         ),
         ({"overrides": {"cacla": 3}}, "invalid campaign.overrides.cacla=3: must be a mapping"),
     ],
