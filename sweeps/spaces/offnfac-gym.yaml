@@ -1,5 +1,5 @@
-# offnfac on a Gymnasium task (nfac-tune agent=offnfac env=gym env.id=Pendulum-v1): the space of
-# sweeps/spaces/offnfac-cartpole.yaml (Gaussian exploration, as on a task), with its first lines below.
+# offnfac on a Gymnasium task (nfac-tune agent=offnfac env=gym env.id=Pendulum-v1): the same space as
+# sweeps/spaces/offnfac-cartpole.yaml, whose Gaussian exploration is a task's too.
 # NFAC's space (sweeps/spaces/nfac-cartpole.yaml) plus the off-policy settings (docs/nfac-family.md).
 # Types: float | int | categorical; ranges take low, high, and optionally log: true or step.
 gamma: {type: float, low: 0.8, high: 0.999}  # per step or per decision: see discount

@@ -1,5 +1,5 @@
-# penfac on a Gymnasium task (nfac-tune agent=penfac env=gym env.id=Pendulum-v1): the space of
-# sweeps/spaces/penfac-cartpole.yaml (Gaussian exploration, as on a task), with its first lines below.
+# penfac on a Gymnasium task (nfac-tune agent=penfac env=gym env.id=Pendulum-v1): the same space as
+# sweeps/spaces/penfac-cartpole.yaml, whose Gaussian exploration is a task's too.
 # Types: float | int | categorical; ranges take low, high, and optionally log: true or step.
 gamma: {type: float, low: 0.8, high: 0.999}  # per step or per decision: see discount
 decision_each: {type: int, low: 1, high: 40, log: true}  # control period (physics steps)
