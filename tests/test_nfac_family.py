@@ -18,7 +18,7 @@ from analysis import load_results
 from analysis.spec import display_name
 from nfac.config import compose
 from nfac.engine.episodes import EpisodeStore
-from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 from nfac.engine.traces import (
     behaviour_density,
     lambda_returns,
@@ -41,7 +41,7 @@ def run(agent, world, *overrides, seed=4, population=3, episodes=6):
     return r, r.run()
 
 
-def same(a: pd.DataFrame, b: pd.DataFrame, skip=("wall_time",)) -> None:
+def same(a: pd.DataFrame, b: pd.DataFrame, skip=TIMES) -> None:
     cols = [c for c in COLUMNS if c not in skip]
     pd.testing.assert_frame_equal(a[cols].reset_index(drop=True), b[cols].reset_index(drop=True))
 
@@ -56,7 +56,7 @@ def test_offnfac_with_one_episode_no_trace_and_lambda_0_is_nfac_bit_for_bit(worl
     nfac, ours = run("nfac", world, *case)
     off, theirs = run("offnfac", world, *case, "agent.buffer_episodes=1", "agent.trace=one",
                       "agent.lam=0")  # fmt: skip
-    same(ours, theirs, skip=("agent", "wall_time"))
+    same(ours, theirs, skip=("agent", *TIMES))
     assert torch.equal(nfac.agent.theta_actor, off.agent.theta_actor)
     assert torch.equal(nfac.agent.theta_critic, off.agent.theta_critic)
     assert ours.epochs.sum() > 0  # the fits really ran
@@ -67,7 +67,7 @@ def test_offnfac_reduces_to_nfac_under_the_original_preset_too():
     _, ours = run("nfac", "cartpole", *case, episodes=4)
     _, theirs = run("offnfac", "cartpole", *case, "agent.buffer_episodes=1", "agent.trace=one",
                     "agent.lam=0", episodes=4)  # fmt: skip
-    same(ours, theirs, skip=("agent", "wall_time"))
+    same(ours, theirs, skip=("agent", *TIMES))
 
 
 def test_offnfac_with_a_buffer_and_traces_trains_differently_from_nfac():

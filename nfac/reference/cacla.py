@@ -94,7 +94,7 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
     a = cfg.agent
     if a.name != "cacla" or cfg.population != 1:
         raise ValueError("the CACLA reference trains one seed of agent=cacla: population=1")
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
 
     # --- random streams: SeedSequence(seed) spawns the world's, exploration's and init's -------
     world_rng, explore_rng, init_rng = map(
@@ -165,9 +165,10 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
         best = min(best, measure) if cfg.env.name == "acrobot" else max(best, measure)
         rows.append(
             {"agent": "cacla", "env": cfg.env.name, "seed": cfg.seed, "episode": episode,
-             "steps": measure, "return": ret, "goal": goal, "best": best,
+             "steps": measure, "measure": float(measure), "return": ret, "goal": goal, "best": best,
              "critic_error": sq_delta / max(decisions, 1), "fitted_iterations": 0, "epochs": 0,
-             "wall_time": time.perf_counter() - started, "diverged": diverged}
+             "wall_time": time.perf_counter() - started,
+             "cpu_time": time.process_time() - cpu_started, "diverged": diverged}
         )  # fmt: skip
         if diverged:
             break

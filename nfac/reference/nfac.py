@@ -107,7 +107,7 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
     for switch, value in FIXED.items():
         if getattr(a, switch) != value:
             raise ValueError(f"{switch}={getattr(a, switch)} not covered by the reference")
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
 
     # --- random streams: SeedSequence(seed) spawns the world's, exploration's and init's -------
     world_rng, explore_rng, init_rng = map(
@@ -176,9 +176,11 @@ def train(cfg: TrainConfig) -> pd.DataFrame:
 
         rows.append(
             {"agent": "nfac", "env": cfg.env.name, "seed": cfg.seed, "episode": episode,
-             "steps": measure, "return": ret, "goal": goal, "best": best, "critic_error": error,
+             "steps": measure, "measure": float(measure), "return": ret, "goal": goal,
+             "best": best, "critic_error": error,
              "fitted_iterations": iteration, "epochs": epochs,
-             "wall_time": time.perf_counter() - started, "diverged": diverged}
+             "wall_time": time.perf_counter() - started,
+             "cpu_time": time.process_time() - cpu_started, "diverged": diverged}
         )  # fmt: skip
         if diverged:  # a diverged agent is frozen: no further episodes
             break
