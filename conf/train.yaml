@@ -27,15 +27,17 @@ hydra:
 
         nfac-train                                          NFAC on Acrobot, 16 seeds, 300 episodes
         nfac-train env=cartpole agent=cacla seed=0 population=8 episodes=100
+        nfac-train env=gym env.id=Pendulum-v1 agent=sac population=2 agent.steps=20000
         nfac-train agent=cacla agent.alpha_actor=0.05 agent.variance=true
         nfac-train -m env=acrobot,cartpole agent=nfac,cacla hydra/launcher=joblib
         nfac-train -m hydra/launcher=slurm hydra.launcher.partition=cpu seed=0,16,32
         nfac-train --cfg job agent=cacla                   show the composed config, run nothing
 
       Settings (KEY=VALUE; `--cfg job` shows every agent key with its value):
-        env=acrobot|cartpole      the world (conf/env/)
-        agent=nfac|cacla|random|offnfac|penfac   the learner (conf/agent/; docs/nfac-family.md)
-                                  agent.KEY=VALUE sets one of its keys
+        env=acrobot|cartpole|gym  the world (conf/env/); env=gym env.id=Pendulum-v1: a Gymnasium task
+        agent=nfac|cacla|random|offnfac|penfac|ppo|sac|td3   the learner (conf/agent/;
+                                  docs/nfac-family.md; ppo, sac, td3: SB3's, with rl-baselines3-zoo's
+                                  settings, conf/zoo/); agent.KEY=VALUE sets one of its keys
         preset=default|original   this platform's defaults, or the authors' code as it ran
         seed=0                    the population trains seeds seed .. seed + population - 1
         population=16             seeds trained together in this process

@@ -20,7 +20,7 @@ from analysis.load import load_store
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
 from nfac.campaign import worker as workers
 from nfac.config import EnvConfig, TrainConfig, agent_config, from_dict
-from nfac.engine.population import COLUMNS, PopulationRun
+from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
@@ -95,7 +95,7 @@ def results(out) -> pd.DataFrame:
 def same_rows(got: pd.DataFrame, want: pd.DataFrame) -> None:
     """Same rows, none missing, none duplicated, identical values (wall time aside)."""
     key = ["agent", "env", "seed", "episode"]
-    cols = [c for c in COLUMNS if c != "wall_time"]
+    cols = [c for c in COLUMNS if c not in TIMES]
     assert not got.duplicated(key).any()
     got = got[cols].sort_values(key, ignore_index=True)
     want = want[cols].sort_values(key, ignore_index=True)
@@ -176,7 +176,10 @@ def test_the_tuned_figure2_campaign_runs_each_learner_on_its_studys_file(tmp_pat
         ({"population": 3}, "unknown campaign setting population"),
         # the definition sets seeds and episodes: an override of them would be dropped
         ({"overrides": {"cacla-acrobot": {"seed": 4}}}, "campaign.overrides.cacla-acrobot.seed"),
-        ({"overrides": {"cacla-acrobt": {}}}, "must be one of nfac, cacla, random, nfac-acrobot"),
+        (
+            {"overrides": {"cacla-acrobt": {}}},
+            "must be one of nfac, cacla, random, offnfac, penfac, ppo, sac, td3, nfac-acrobot",
+        ),
         ({"overrides": {"cacla": 3}}, "invalid campaign.overrides.cacla=3: must be a mapping"),
     ],
 )
@@ -359,7 +362,7 @@ def test_bad_runner_settings_are_one_line_errors(tmp_path):
     proc = nfac_campaign("campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "choose one of figure2, figure2-tuned, quick" in lines[0], (
+    assert len(lines) == 1 and "choose one of figure2, figure2-tuned, gym, quick" in lines[0], (
         proc.stderr
     )
 
