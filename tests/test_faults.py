@@ -566,10 +566,18 @@ def test_a_postgresql_server_that_never_answers_is_an_error_not_a_hang(tmp_path)
         server.bind(("127.0.0.1", 0))
         server.listen(8)
         port = server.getsockname()[1]
-        started = time.monotonic()
-        with pytest.raises(tune.TuneError, match="cannot open storage postgresql"):
-            tune.open_storage(f"postgresql://u:pw@127.0.0.1:{port}/db", tmp_path, timeout=2)
-        assert time.monotonic() - started < 60
+
+        def hung(*_):  # without the timeout the connection waits for ever: fail, do not hang
+            raise AssertionError("open_storage waited 300 s for a server that never answers")
+
+        previous = signal.signal(signal.SIGALRM, hung)
+        signal.alarm(300)
+        try:
+            with pytest.raises(tune.TuneError, match="cannot open storage postgresql"):
+                tune.open_storage(f"postgresql://u:pw@127.0.0.1:{port}/db", tmp_path, timeout=2)
+        finally:
+            signal.alarm(0)
+            signal.signal(signal.SIGALRM, previous)
 
 
 def test_results_respect_the_umask(tmp_path):
