@@ -489,13 +489,15 @@ def test_ctrl_c_in_nfac_train_is_one_line_and_leaves_no_run_directory(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
     )
-    deadline = time.monotonic() + 120
+    # generous bounds, never the test's subject: on a loaded machine the kernel's first
+    # compilation (LLVM, which Python's signal handler waits for) can take minutes
+    deadline = time.monotonic() + 600
     while not (run / ".hydra").is_dir():  # Hydra set up: the run is training
         assert proc.poll() is None and time.monotonic() < deadline
         time.sleep(0.05)
     time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=900)
     assert proc.returncode == 130
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "nfac-train: interrupted; nothing was written" in lines[0], err
