@@ -488,6 +488,9 @@ def test_ctrl_c_in_nfac_train_is_one_line_and_leaves_no_run_directory(tmp_path):
         cwd=tmp_path,
         stderr=subprocess.PIPE,
         text=True,
+        # a shell's background job (`make test &`) ignores SIGINT, and Python then never raises
+        # KeyboardInterrupt: the child gets the default disposition that Ctrl-C meets
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     # generous bounds, never the test's subject: on a loaded machine the kernel's first
     # compilation (LLVM, which Python's signal handler waits for) can take minutes
