@@ -343,6 +343,19 @@ def test_a_rerun_resumes_the_study_and_a_changed_one_is_refused(tmp_path):
         tune(config(tmp_path, "trials=6", "episodes=8"))
 
 
+def test_a_study_made_before_a_setting_existed_resumes_while_it_holds_its_default(tmp_path):
+    # a study whose setup predates a setting (env.id came with Gymnasium tasks) resumes at the
+    # setting's default, the behaviour it was made with; at any other value it is refused
+    cfg = config(tmp_path)
+    study = open_study(cfg)
+    older = study.user_attrs["setup"]
+    del older["env"]["id"], older["agent"]["time_input"]
+    study.set_user_attr("setup", older)
+    assert len(open_study(config(tmp_path)).trials) == len(study.trials)  # resumed, nothing added
+    with pytest.raises(TuneError, match=r"was made with agent.time_input=null \(this run: true\)"):
+        open_study(config(tmp_path, "agent.time_input=true"))
+
+
 def test_interrupted_trials_are_void_and_retried_first(tmp_path):
     cfg = config(tmp_path)
     study = open_study(cfg)

@@ -3,6 +3,7 @@ trials that count), and the recovery of trials whose worker died (docs/tuning.md
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import socket
@@ -72,8 +73,8 @@ def open_study(cfg: TuneConfig, worker: int = 0) -> optuna.Study:
                 if p.kind != "categorical" or defaults[p.name] in p.choices
             }
             study.enqueue_trial(defaults, user_attrs={"baseline": True}, skip_if_exists=True)
-    elif stored != setup:
-        key, was, now = (differences(stored, setup) or [("", stored, setup)])[0]
+    elif changed := [d for d in differences(stored, setup) if not _added_since(stored, cfg, d)]:
+        key, was, now = changed[0]
         raise TuneError(
             f"study {cfg.study!r} in {storage_text(cfg.storage, cfg.out)} was made with "
             f"{key}={json.dumps(was)} (this run: {json.dumps(now)}): rerun with its settings, "
@@ -88,6 +89,18 @@ def open_study(cfg: TuneConfig, worker: int = 0) -> optuna.Study:
         n_startup_trials=cfg.sampler.startup_trials, seed=seed
     )
     return study
+
+
+def _added_since(stored: dict, cfg: TuneConfig, difference: tuple[str, object, object]) -> bool:
+    """Whether a difference is only a setting the platform gained after the study was made,
+    at its default (which is what trained then: e.g. ``env.id``, new with Gymnasium tasks)."""
+    key, _, now = difference
+    section, _, name = key.partition(".")
+    if section not in ("agent", "env") or "." in name or name in stored.get(section, {}):
+        return False
+    settings = cfg.train.agent if section == "agent" else cfg.train.env
+    field = {f.name: f for f in dataclasses.fields(settings)}.get(name)
+    return field is not None and field.default is not dataclasses.MISSING and now == field.default
 
 
 def counted(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
