@@ -59,6 +59,9 @@ def row(name: str, trials: int, episodes: int) -> list[str]:
         rest = hours(left * per_trial + 4 * whole * REEVALUATE)  # top 3 and the baseline
     else:
         rest = f"(fewer than {MEASURED} finished trials)"
+    exported = study.user_attrs.get("exported")
+    if exported:  # finished: re-evaluated and written out
+        rest = f"none: exported trial {exported['trial']}"
     finished = [t for t in found if t.state == TrialState.COMPLETE]
     base = next((t for t in finished if t.user_attrs.get("baseline")), None)
     best = None
