@@ -1,0 +1,6 @@
+- campaign=family
+- campaign.agents=[penfac]
+- campaign.worlds=[acrobot]
+- workers=2
+- progress=false
+- out=/work/main/benchmarks/results/family/acrobot/penfac
