@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 from mujoco import rollout
+from numpy.typing import ArrayLike
 
 from envs.tasks import TASKS
 from envs.worlds import load_model
@@ -21,6 +22,18 @@ from envs.worlds import load_model
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 Seed = int | np.random.SeedSequence | np.random.Generator
+
+
+def checked_actions(actions: ArrayLike, finished: np.ndarray, action_dim: int) -> np.ndarray:
+    """The actions for the worlds about to step, as float64 ``[n, action_dim]``; refused (one
+    line) if any is NaN or infinite, or if one of those worlds (``finished``: theirs) has
+    ended its episode. Every batched world checks its step through this."""
+    actions = np.asarray(actions, dtype=np.float64).reshape(len(finished), action_dim)
+    if not np.all(np.isfinite(actions)):
+        raise ValueError("actions must be finite numbers; got NaN or infinity")
+    if finished.any():
+        raise RuntimeError("a world was stepped after its episode ended; call reset() first")
+    return actions
 
 
 def as_generator(seed: Seed) -> np.random.Generator:
@@ -138,11 +151,7 @@ class BatchedWorlds:
     def step(self, actions: np.ndarray, idx: np.ndarray | None = None) -> Step:
         """Apply actions in [-1, 1] (clipped) for one physics step of the given worlds."""
         idx = self._index(idx)
-        actions = np.asarray(actions, dtype=np.float64).reshape(len(idx), self.action_dim)
-        if not np.all(np.isfinite(actions)):
-            raise ValueError("actions must be finite numbers; got NaN or infinity")
-        if self.finished[idx].any():
-            raise RuntimeError("a world was stepped after its episode ended; call reset() first")
+        actions = checked_actions(actions, self.finished[idx], self.action_dim)
         control = np.clip(actions, -1.0, 1.0)[:, None, :]
         s = self._advance(self.state[idx], control)
         self.state[idx] = s

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 import gymnasium as gym
 import numpy as np
 
-from envs.batched import Seed, Step, as_generator
+from envs.batched import Seed, Step, as_generator, checked_actions
 from envs.gym_tasks import gym_task
 
 
@@ -81,11 +81,7 @@ class GymWorlds:
     def step(self, actions: np.ndarray, idx: np.ndarray | None = None) -> Step:
         """Apply actions in [-1, 1] (clipped, then scaled to the task's bounds) to the worlds."""
         idx = self._index(idx)
-        actions = np.asarray(actions, dtype=np.float64).reshape(len(idx), self.action_dim)
-        if not np.all(np.isfinite(actions)):
-            raise ValueError("actions must be finite numbers; got NaN or infinity")
-        if self.finished[idx].any():
-            raise RuntimeError("a world was stepped after its episode ended; call reset() first")
+        actions = checked_actions(actions, self.finished[idx], self.action_dim)
         scaled = scale_actions(actions, self.low, self.high).astype(self._dtype)
         k = len(idx)
         reward, terminated, truncated = np.zeros(k), np.zeros(k, bool), np.zeros(k, bool)
