@@ -26,8 +26,8 @@ from nfac import checks
 from nfac.campaign.spec import Campaign, CampaignError
 from nfac.config import from_dict
 from nfac.store.results import (
+    config_changes,
     config_hash,
-    differences,
     manifest,
     provenance,
     variant,
@@ -198,7 +198,7 @@ def describe(dotted: str, was: Any, now: Any, old: dict, new: dict) -> str:
 
 def explain(old: dict, new: dict) -> str:
     """The first difference in the user's terms (campaign.seeds is shared by every run)."""
-    found = differences(old, new)
+    found = config_changes(old, new)
     if not found:
         return "the config changed"
     return describe(*found[0], old, new)

@@ -126,14 +126,14 @@ def config_hash(config: dict) -> str:
     return hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()
 
 
-def differences(a: Any, b: Any, prefix: str = "") -> list[tuple[str, Any, Any]]:
+def config_changes(a: Any, b: Any, prefix: str = "") -> list[tuple[str, Any, Any]]:
     """Where two resolved configs differ (what ``config_hash`` only tells apart): ``(dotted key,
     a's value, b's value)`` for each differing leaf, keys in sorted order; a key one side lacks
     has the value ``None`` there."""
     if isinstance(a, dict) and isinstance(b, dict):
         found = []
         for key in sorted(set(a) | set(b), key=str):
-            found += differences(a.get(key), b.get(key), f"{prefix}{key}.")
+            found += config_changes(a.get(key), b.get(key), f"{prefix}{key}.")
         return found
     return [] if a == b else [(prefix.rstrip("."), a, b)]
 

@@ -12,7 +12,7 @@ import numpy as np
 import optuna
 from optuna.trial import TrialState
 
-from nfac.store.results import differences
+from nfac.store.results import config_changes
 from nfac.tune.config import TuneConfig, TuneError, storage_text, storage_url
 
 FINISHED = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
@@ -73,7 +73,7 @@ def open_study(cfg: TuneConfig, worker: int = 0) -> optuna.Study:
             }
             study.enqueue_trial(defaults, user_attrs={"baseline": True}, skip_if_exists=True)
     elif stored != setup:
-        key, was, now = (differences(stored, setup) or [("", stored, setup)])[0]
+        key, was, now = (config_changes(stored, setup) or [("", stored, setup)])[0]
         raise TuneError(
             f"study {cfg.study!r} in {storage_text(cfg.storage, cfg.out)} was made with "
             f"{key}={json.dumps(was)} (this run: {json.dumps(now)}): rerun with its settings, "
