@@ -16,34 +16,27 @@ import pandas as pd
 from tqdm import tqdm
 
 from nfac.cli.train import compose_train
-from nfac.engine.population import PopulationRun
-from nfac.store import checkpoint as checkpoints
-from nfac.store.results import atomic_write, manifest, write_json, write_parquet
+from nfac.store.results import complete_run
+from nfac.store.training import RESULTS, RunDirectory, resume, train_into
 
-CHECKPOINTS = (50, 100, 200, 300)
+MARKS = (50, 100, 200, 300)  # the episodes the table shows
+EVERY = 25  # episodes between checkpoints
 
 
 def train(agent: str, world: str, seeds: int, episodes: int, out: Path) -> pd.DataFrame:
-    results = out / f"{agent}-{world}" / "results.parquet"
-    if results.exists():
-        return pd.read_parquet(results)
+    """One (agent, world) run in its own run directory (``nfac-train``'s layout), resumed from
+    its checkpoint if it was killed; a finished one is read back."""
+    directory = out / f"{agent}-{world}"
+    if complete_run(directory):
+        return pd.read_parquet(directory / RESULTS)
     cfg, plain = compose_train(
         [f"env={world}", f"agent={agent}", "seed=0", f"population={seeds}", f"episodes={episodes}"]
     )
-    checkpoint = results.parent / "checkpoint.npz"
-    run = (
-        checkpoints.load(cfg, cfg.seeds, checkpoint) if checkpoint.exists() else PopulationRun(cfg)
-    )
+    into = RunDirectory(directory, plain, checkpoints=True)
+    run = resume(cfg, path=into.checkpoint)
     done = int(run.episodes.sum())
     with tqdm(total=seeds * episodes, initial=done, desc=f"{agent} on {world}", unit="ep") as bar:
-        for until in range(25, episodes + 25, 25):
-            run.run(lambda k, _: bar.update(k), until=until)
-            atomic_write(checkpoint, lambda tmp: checkpoints.save(run, tmp))
-    df = run.frame()
-    write_parquet(df, results)
-    write_json(manifest(plain, run.seeds.tolist()), results.parent / "manifest.json")
-    checkpoint.unlink()
-    return df
+        return train_into(into, run, EVERY, lambda k, _: bar.update(k))
 
 
 def quartiles(df: pd.DataFrame, episodes: tuple[int, ...]) -> str:
@@ -63,7 +56,7 @@ def main() -> None:
     parser.add_argument("--agents", nargs="+", default=["random", "cacla", "nfac"])
     parser.add_argument("--worlds", nargs="+", default=["acrobot", "cartpole"])
     args = parser.parse_args()
-    marks = tuple(e for e in CHECKPOINTS if e <= args.episodes)
+    marks = tuple(e for e in MARKS if e <= args.episodes)
     table = []
     for world in args.worlds:
         for agent in args.agents:

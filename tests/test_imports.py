@@ -124,7 +124,7 @@ def test_the_walk_sees_the_project_and_its_imports(graph):
     # the walk itself: it finds the modules and reads a plain, a lazy and a from-package import
     assert {"nfac.config", "nfac.engine.fit", "envs.tasks", "analysis.load", "conf"} <= set(graph)
     assert "nfac.engine.kernel" in graph["nfac.engine.fit"][0]  # from nfac.engine import kernel
-    assert "nfac.engine.baselines" in graph["nfac.campaign.worker"][0]  # from ... import
+    assert "nfac.store.training" in graph["nfac.campaign.worker"][0]  # from ... import
     assert "nfac.config.composing" in graph["nfac.config"][0]  # inside compose: lazy
     assert "nfac.engine.fit" in graph["nfac.campaign.run"][0]  # inside run_campaign: lazy
     assert "torch" in graph["nfac.engine.fit"][1]

@@ -2,11 +2,12 @@
 
 A job is self-contained so that any joblib backend can run it (loky processes that are reused,
 Dask workers on other machines): it builds its ``PopulationRun`` from the chunk's own config and
-seeds (every RNG stream comes from the seeds, none from global state), checkpoints the run
-every ``checkpoint_every`` episodes (``nfac.store.checkpoint``: arrays and JSON, never a pickle),
-writes its seeds' final actors (``nfac.store.policy``, for ``nfac-video``), then the chunk's
-Parquet with its config hash and seeds in the file's metadata, and only then drops the
-checkpoint. Files go straight to the campaign directory, which the workers must share.
+seeds (every RNG stream comes from the seeds, none from global state) and trains it through
+``nfac.store.training.train_into``, as ``nfac-train`` does: checkpointed every
+``checkpoint_every`` episodes (``nfac.store.checkpoint``: arrays and JSON, never a pickle), then
+its seeds' final actors (``nfac.store.policy``, for ``nfac-video``), then the chunk's Parquet with
+its config hash and seeds in the file's metadata, and only then the checkpoint dropped. Files go
+straight to the campaign directory, which the workers must share.
 """
 
 from __future__ import annotations
@@ -25,10 +26,10 @@ import pyarrow.parquet as pq
 
 from envs.gym_tasks import GYM
 from nfac.config import from_dict
-from nfac.engine.baselines import make_run, resumable
 from nfac.engine.threads import limit_threads
-from nfac.store import checkpoint, policy
+from nfac.store import policy
 from nfac.store.results import atomic_write, config_hash, write_json
+from nfac.store.training import resume, train_into
 
 META = b"nfac.chunk"  # the Parquet metadata key of a chunk's config hash and seeds
 PROGRESS_EVERY = 2.0  # seconds between progress notes: cheap, and enough for a live bar
@@ -111,26 +112,16 @@ def run_chunk(
         if parent == os.getpid():  # joblib runs a single job (n_jobs=1) in the campaign itself
             parent = None
         files = paths(Path(root), chunk.name)
-        run = _restore(chunk, files.checkpoint, result)
+        run = resume(from_dict(chunk.config), list(chunk.seeds), files.checkpoint, result.notes)
         done = int(run.episodes.sum())
         result.resumed_at = int(run.episodes.min())
         progress = _Progress(files.progress, done, parent)
-        if not run.resumable:  # SB3's models, a Gymnasium task's envs: no checkpoint holds them
-            run.run(progress)
-        while not run.finished:
-            # every agent stops at the next multiple of checkpoint_every, then the run is saved
-            low = int(run.episodes[~run.done].min())
-            run.run(progress, until=(low // checkpoint_every + 1) * checkpoint_every)
-            if not run.finished:
-                atomic_write(files.checkpoint, lambda tmp: checkpoint.save(run, tmp))
-                if _orphaned(parent):  # the campaign was killed: a rerun resumes from here
-                    os._exit(1)
-        df = run.frame()
-        actors = policy.arrays(run.agent, run.cfg, run.seeds)
-        if actors is not None:
-            atomic_write(files.policy, lambda tmp: policy.write(tmp, actors))
-        write_chunk(df, files.results, chunk)
-        files.checkpoint.unlink(missing_ok=True)
+
+        def saved() -> None:  # after each checkpoint
+            if _orphaned(parent):  # the campaign was killed: a rerun resumes from here
+                os._exit(1)
+
+        df = train_into(_ChunkDestination(files, chunk), run, checkpoint_every, progress, saved)
         files.progress.unlink(missing_ok=True)
         result.agent_episodes = int(run.episodes.sum()) - done
         result.at_goal = int(df.groupby("seed").goal.any().sum())
@@ -148,17 +139,23 @@ def run_chunk(
     return result
 
 
-def _restore(chunk: Chunk, ckpt: Path, result: ChunkResult):
-    """The chunk's run from its checkpoint, or a new one. A checkpoint that is damaged, of
-    another run, or holds a pickle (never loaded) is noted and the chunk starts again. A run
-    that cannot be checkpointed (``resumable`` false) always starts again."""
-    cfg = from_dict(chunk.config)
-    if ckpt.is_file() and resumable(cfg):
-        try:
-            return checkpoint.load(cfg, list(chunk.seeds), ckpt)
-        except checkpoint.CheckpointError as e:
-            result.notes.append(f"checkpoint refused ({e}); started again")
-    return make_run(cfg, seeds=list(chunk.seeds))
+@dataclass(frozen=True)
+class _ChunkDestination:
+    """A chunk's files as ``train_into`` writes them: its checkpoint while it trains, then its
+    seeds' final actors, then its Parquet (what marks the chunk done)."""
+
+    files: ChunkFiles
+    chunk: Chunk
+
+    @property
+    def checkpoint(self) -> Path:
+        return self.files.checkpoint
+
+    def write(self, run, frame: pd.DataFrame) -> None:
+        actors = policy.arrays(run.agent, run.cfg, run.seeds)
+        if actors is not None:
+            atomic_write(self.files.policy, lambda tmp: policy.write(tmp, actors))
+        write_chunk(frame, self.files.results, self.chunk)
 
 
 def write_chunk(df: pd.DataFrame, path: Path, chunk: Chunk) -> None:

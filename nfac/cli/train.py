@@ -21,17 +21,8 @@ from nfac.config import ConfigError, TrainConfig, as_plain, compose_plain, from_
 from nfac.config.composing import agent_overrides
 from nfac.engine.baselines import make_run
 from nfac.progress import Progress
-from nfac.store import policy
-from nfac.store.models import model_files
-from nfac.store.results import (
-    MANIFEST,
-    RunNotWritten,
-    complete_run,
-    json_text,
-    manifest,
-    worlds,
-    write_run,
-)
+from nfac.store.results import RunNotWritten, complete_run
+from nfac.store.training import RunDirectory, train_into
 from nfac.tuned import apply_tuned
 
 PROG = "nfac-train"
@@ -65,7 +56,8 @@ def run_population(
     tuned: dict | None = None,
     variant: dict | None = None,
 ) -> None:
-    """Train, then write ``results.parquet`` and ``manifest.json`` in ``out``; ``variant``: what
+    """Train, then write the run directory ``out`` (``nfac.store.training.RunDirectory``:
+    ``results.parquet``, ``policy.npz``, SB3's models, ``manifest.json`` last); ``variant``: what
     distinguishes the run (``nfac.cli.variant.train_variant``; none: the plain defaults)."""
     n = cfg.population
     run = make_run(cfg)
@@ -75,18 +67,8 @@ def run_population(
         bar.note(f"at goal {at_goal}/{n}")
         bar.update(done)
 
-    with bar:
-        df = run.run(progress)
-    record = {**manifest(plain, cfg.seeds, variant, worlds(cfg)), "tuned": tuned}
-    files = {
-        "results.parquet": lambda tmp: df.to_parquet(tmp, index=False),
-        MANIFEST: lambda tmp: Path(tmp).write_text(json_text(record)),
-    }
-    actors = policy.arrays(run.agent, cfg, run.seeds)  # for nfac-video
-    if actors is not None:
-        files[policy.FILE] = lambda tmp: policy.write(tmp, actors)
-    files.update(model_files(run))  # SB3's final models
-    write_run(out, files)  # the manifest last: a run without one is no run
+    with bar:  # the files are written inside: the run is done once they are
+        df = train_into(RunDirectory(out, plain, tuned, variant), run, progress=progress)
     last = df[df.episode == df.groupby("seed").episode.transform("max")]
     q = np.percentile(last.best, [25, 50, 75])
     log.info(  # logged, so that the run's own log file (nfac-train.log) holds it
