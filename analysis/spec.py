@@ -2,7 +2,8 @@
 
 The analysis reads only the results store and never imports the engine or the worlds, so it keeps
 its own copy of the world facts it needs, here and nowhere else in the package: the other modules
-(and the report's prose, in analysis/sections.py) take them from this file.
+(and the report's prose, in analysis/sections.py) take them from this file. The agents' order and
+names come from their registrations (``nfac.config``, the settings floor the analysis may read).
 tests/test_analysis_spec.py pins this copy to envs/tasks.py. The paper's claims in
 analysis/keynumbers.py name the paper's two worlds by design; their numbers come from here too.
 """
@@ -10,6 +11,8 @@ analysis/keynumbers.py name the paper's two worlds by design; their numbers come
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from nfac.config import AGENT_REGISTRY, AGENTS
 
 HORIZON = 500  # episode length cap in both worlds (envs/tasks.py: MAX_STEPS)
 
@@ -85,18 +88,10 @@ def worlds_in(envs) -> list[EnvSpec]:
     return [spec for spec in ENVS.values() if spec.name in present]
 
 
-# Curves are ordered the same way in every figure and table.
-AGENT_ORDER = ("nfac", "cacla", "random", "offnfac", "penfac", "ppo", "sac", "td3")
-AGENT_NAMES = {
-    "nfac": "NFAC",
-    "cacla": "CACLA",
-    "random": "Random",
-    "offnfac": "Off-policy NFAC",
-    "penfac": "PeNFAC",
-    "ppo": "PPO",  # Stable-Baselines3's
-    "sac": "SAC",
-    "td3": "TD3",
-}
+# Curves are ordered the same way in every figure and table: the agents' registration order, and
+# each agent's name for humans is its registration's (nfac/config/settings.py, AGENT_REGISTRY).
+AGENT_ORDER = AGENTS
+AGENT_NAMES = {name: entry.display for name, entry in AGENT_REGISTRY.items()}
 
 
 def display_name(label: str) -> str:

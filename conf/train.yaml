@@ -34,9 +34,9 @@ hydra:
         nfac-train --cfg job agent=cacla                   show the composed config, run nothing
 
       Settings (KEY=VALUE; `--cfg job` shows every agent key with its value):
-        env=acrobot|cartpole|gym  the world (conf/env/); env=gym env.id=Pendulum-v1: a Gymnasium task
-        agent=nfac|cacla|random|offnfac|penfac|ppo|sac|td3   the learner (conf/agent/;
-                                  docs/nfac-family.md; ppo, sac, td3: SB3's, with rl-baselines3-zoo's
+        env=${nfac.envs:}  the world (conf/env/); env=gym env.id=Pendulum-v1: a Gymnasium task
+        agent=${nfac.agents:}   the learner (conf/agent/;
+                                  docs/nfac-family.md; ${nfac.agents:sb3}: SB3's, with rl-baselines3-zoo's
                                   settings, conf/zoo/); agent.KEY=VALUE sets one of its keys
         preset=default|original   this platform's defaults, or the authors' code as it ran
         seed=0                    the population trains seeds seed .. seed + population - 1

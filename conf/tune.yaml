@@ -65,7 +65,7 @@ hydra:
 
       Rerun the same command to resume: the study name and storage identify it.
       Settings (KEY=VALUE):
-        env=acrobot|cartpole|gym (env.id=<task>), agent=nfac|cacla|ppo|sac|td3   what is tuned
+        env=${nfac.envs:} (env.id=<task>), agent=${nfac.agents:learners}   what is tuned
         study=<agent>-<world>      the study's name in its storage
         space=<agent>-<world>      sweeps/spaces/<space>.yaml, or a path to a .yaml search space
         out=runs/tune/<study>      plots/, tuning_summary.json, the study file

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from envs.tasks import MEASURES, RETURN
+
 GYM = "gym"  # env.name of a Gymnasium task; env.id names the task
 
 
@@ -26,8 +28,12 @@ class Conventions:
 
     threshold: float | None
     episode_limit: int | None = None
-    measure: str = "return"
+    measure: str = RETURN
     lower_is_better: bool = False
+
+    def __post_init__(self) -> None:
+        if self.measure not in MEASURES:  # a table entry no reader of the results knows
+            raise ValueError(f"measure={self.measure!r}: must be one of {', '.join(MEASURES)}")
 
 
 # The standard tasks: thresholds and limits as Gymnasium 1.x registers them.

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from envs.tasks import MAX_STEPS
+from envs.tasks import MAX_STEPS, TASKS
 
-IDS = {"acrobot": "nfac/Acrobot-v0", "cartpole": "nfac/Cartpole-v0"}
+IDS = {world: f"nfac/{world.capitalize()}-v0" for world in TASKS}  # nfac/Acrobot-v0, ...
 
 
 def register() -> None:

@@ -16,6 +16,12 @@ if TYPE_CHECKING:  # the rules read a compiled model; importing them starts no M
 
 MAX_STEPS = 500  # episode length limit of the paper
 
+# What a world's episodes are measured by (the results' `measure` column, which best-so-far
+# follows): a paper world by steps (its rules' `measure` below), a Gymnasium task by its return
+# (envs/gym_tasks.py). docs/extending.md lists what reads them; tests/test_extending.py runs each.
+STEPS, RETURN = "steps", "return"
+MEASURES = (STEPS, RETURN)
+
 
 @dataclass(frozen=True)
 class Outcome:

@@ -8,7 +8,9 @@ from pathlib import Path
 
 import mujoco
 
-WORLDS = ("acrobot", "cartpole")
+from envs.tasks import TASKS
+
+WORLDS = tuple(TASKS)  # the world registry is envs/tasks.py's (docs/extending.md)
 INTEGRATORS = {"euler": mujoco.mjtIntegrator.mjINT_EULER, "rk4": mujoco.mjtIntegrator.mjINT_RK4}
 
 

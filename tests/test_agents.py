@@ -4,8 +4,9 @@ import numpy as np
 import torch
 
 from nfac.config import agent_config
-from nfac.engine.agents import CACLA, NFAC
+from nfac.engine.agents.cacla import CACLA
 from nfac.engine.agents.common import AgentSpec
+from nfac.engine.agents.nfac import NFAC
 from nfac.engine.explore import explorer
 
 GAMMA = 0.9

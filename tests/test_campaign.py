@@ -19,7 +19,7 @@ import nfac.cli.campaign  # noqa: F401  (registers conf/campaign.yaml's root sch
 from analysis.load import load_store
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
 from nfac.campaign import worker as workers
-from nfac.config import EnvConfig, TrainConfig, agent_config, from_dict
+from nfac.config import AGENTS, EnvConfig, TrainConfig, agent_config, from_dict
 from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
@@ -178,7 +178,7 @@ def test_the_tuned_figure2_campaign_runs_each_learner_on_its_studys_file(tmp_pat
         ({"overrides": {"cacla-acrobot": {"seed": 4}}}, "campaign.overrides.cacla-acrobot.seed"),
         (
             {"overrides": {"cacla-acrobt": {}}},
-            "must be one of nfac, cacla, random, offnfac, penfac, ppo, sac, td3, nfac-acrobot",
+            f"must be one of {', '.join(AGENTS)}, nfac-acrobot",
         ),
         ({"overrides": {"cacla": 3}}, "invalid campaign.overrides.cacla=3: must be a mapping"),
     ],

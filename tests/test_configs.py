@@ -78,18 +78,6 @@ def test_python_compose_equals_the_command_line_field_by_field(args):
     assert dataclasses.asdict(cli) == dataclasses.asdict(compose(agent, world, *overrides))
 
 
-@pytest.mark.parametrize("agent", AGENTS)
-def test_every_agent_has_a_search_space_for_every_world(agent):
-    """``nfac-tune`` needs a space for each agent it tunes: the learners per world, SB3's agents
-    one for every world (``sweeps/spaces/<agent>.yaml``); the random agent learns nothing."""
-    from nfac.tune.space import load_space
-
-    if agent == "random":
-        return
-    for world in (*WORLDS, "gym"):
-        assert load_space(f"{agent}-{world}").params
-
-
 @pytest.mark.parametrize("world", WORLDS)
 @pytest.mark.parametrize("agent", AGENTS)
 def test_the_config_classes_hold_the_defaults_the_command_line_composes(agent, world):
@@ -118,7 +106,7 @@ def test_each_agent_carries_only_its_own_settings():
 
 def test_the_registries_agree():
     """Agent and world names exist once per layer, pinned here: the config's, the engine's and
-    the worlds'."""
+    the worlds' (an agent's whole checklist: tests/test_extending.py)."""
     assert tuple(AGENT_CLASSES) == ENGINE_AGENTS
     assert (*ENGINE_AGENTS, *SB3_AGENTS) == AGENTS
     assert tuple(envs.WORLDS) == WORLDS

@@ -11,8 +11,9 @@ from analysis.figures import figure2
 from analysis.load import check_frame
 from envs import MAX_STEPS, BatchedWorlds
 from nfac.config import EnvConfig, TrainConfig, agent_config
-from nfac.engine.agents import CACLA, NFAC
+from nfac.engine.agents.cacla import CACLA
 from nfac.engine.agents.common import AgentSpec
+from nfac.engine.agents.nfac import NFAC
 from nfac.engine.explore import explorer
 from nfac.engine.fit import SATURATION, Fitting, error_signal
 from nfac.engine.nets import MLP

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nfac.config import compose
+from nfac.config import WORLDS, compose
 from nfac.engine.population import COLUMNS, PopulationRun
 
 # Measured on these cases: at most 2.2e-12 relative (last bits grown through the fits and, on
@@ -72,7 +72,7 @@ def assert_same(ours: pd.DataFrame, theirs: pd.DataFrame) -> None:
 PATHS = [(agent, f"agent.fit_backend={path}") for agent in ("nfac", "cacla") for path in BACKENDS]
 
 
-@pytest.mark.parametrize("world", ["acrobot", "cartpole"])
+@pytest.mark.parametrize("world", WORLDS)  # every world: a new one is held to the reference too
 @pytest.mark.parametrize(("agent", "path"), PATHS)
 def test_engine_equals_reference(agent, path, world):
     ours = reference(agent, world, *CASES[agent])

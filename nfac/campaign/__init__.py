@@ -24,7 +24,7 @@ Each module imports only those above it:
 
 from nfac.campaign.backends import BACKENDS, backend, check_runner
 from nfac.campaign.directory import check_directory, claimed, explain, growth, prepare
-from nfac.campaign.estimate import COST, Projection, estimate
+from nfac.campaign.estimate import Projection, estimate
 from nfac.campaign.run import run_campaign
 from nfac.campaign.spec import Campaign, CampaignError, compose_run, define
 from nfac.campaign.worker import (
@@ -39,7 +39,6 @@ from nfac.campaign.worker import (
 
 __all__ = [
     "BACKENDS",
-    "COST",
     "Campaign",
     "CampaignError",
     "Chunk",

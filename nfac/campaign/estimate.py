@@ -9,30 +9,21 @@ import os
 from dataclasses import dataclass
 
 from nfac.campaign.worker import Chunk
-from nfac.config import from_dict
+from nfac.config import AGENT_REGISTRY, from_dict
 from nfac.engine.cost import assumption, hours, measure, wall
 
-# Rough relative cost of an agent-episode (benchmarks/bench_campaign.py, early episodes), to start
-# the expensive chunks first so that the cheap ones fill the gaps at the end. NFAC's Rprop fits on
-# Cartpole's large values dominate; Acrobot's episodes are 500 steps from the start.
-COST = {
-    "nfac-cartpole": 50.0,
-    "nfac-acrobot": 8.0,
-    "cacla-acrobot": 8.0,
-    "cacla-cartpole": 2.0,
-    "random-acrobot": 1.5,
-    "random-cartpole": 0.5,
-    "offnfac-cartpole": 80.0,  # NFAC's fits on up to K episodes
-    "offnfac-acrobot": 12.0,
-    "penfac-acrobot": 4.0,  # 40 Adam steps per batch of episodes
-    "penfac-cartpole": 1.0,
-}
 BUDGET = 60.0  # CPU-seconds of the measured sample, by default
 
 
 def order(chunks: list[Chunk]) -> list[Chunk]:
     """The chunks in the order they are handed to the workers: the expensive first."""
-    return sorted(chunks, key=lambda c: -COST.get(c.run, 1.0) * c.agent_episodes)
+    return sorted(chunks, key=lambda c: -cost(c) * c.agent_episodes)
+
+
+def cost(chunk: Chunk) -> float:
+    """The rough relative cost of one of the chunk's agent-episodes, its agent's registration
+    says (``cost=`` in ``nfac/config/settings.py``, from benchmarks/bench_campaign.py)."""
+    return AGENT_REGISTRY.cost(chunk.config["agent"]["name"], chunk.config["env"]["name"])
 
 
 def workers_of(backend: str, workers: int | None) -> int:

@@ -10,8 +10,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from nfac.config.registry import Agent
 from nfac.config.settings import (
     AGENT_CONFIGS,
+    AGENT_REGISTRY,
     AGENTS,
     ENGINE_AGENTS,
     ENV_NAMES,
@@ -22,18 +24,10 @@ from nfac.config.settings import (
     TRACES,
     WORLDS,
     AgentConfig,
-    CaclaConfig,
     ConfigError,
     EnvConfig,
     LearnerConfig,
-    NfacConfig,
-    OffnfacConfig,
-    PenfacConfig,
-    PpoConfig,
-    RandomConfig,
-    SacConfig,
     Sb3Config,
-    Td3Config,
     TrainConfig,
     agent_config,
     as_plain,
@@ -44,9 +38,14 @@ from nfac.config.settings import (
     to_config,
 )
 
+# every registered agent's settings class (NfacConfig, PpoConfig, ...), named by its registration
+_AGENT_CLASSES = {entry.config.__name__: entry.config for entry in AGENT_REGISTRY.values()}
+globals().update(_AGENT_CLASSES)
+
 __all__ = [
     "AGENTS",
     "AGENT_CONFIGS",
+    "AGENT_REGISTRY",
     "ENGINE_AGENTS",
     "ENV_NAMES",
     "EXPLORATIONS",
@@ -55,19 +54,12 @@ __all__ = [
     "SEED_LIMIT",
     "TRACES",
     "WORLDS",
+    "Agent",
     "AgentConfig",
-    "CaclaConfig",
     "ConfigError",
     "EnvConfig",
     "LearnerConfig",
-    "NfacConfig",
-    "OffnfacConfig",
-    "PenfacConfig",
-    "PpoConfig",
-    "RandomConfig",
-    "SacConfig",
     "Sb3Config",
-    "Td3Config",
     "TrainConfig",
     "agent_config",
     "as_plain",
@@ -78,6 +70,7 @@ __all__ = [
     "is_int",
     "require",
     "to_config",
+    *_AGENT_CLASSES,
 ]
 
 

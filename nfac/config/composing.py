@@ -26,7 +26,16 @@ from omegaconf.errors import (
     OmegaConfBaseException,
 )
 
-from nfac.config.settings import AGENT_CONFIGS, ConfigError, EnvConfig, TrainConfig, describe
+from nfac.config.registry import SB3
+from nfac.config.settings import (
+    AGENT_CONFIGS,
+    AGENT_REGISTRY,
+    ENV_NAMES,
+    ConfigError,
+    EnvConfig,
+    TrainConfig,
+    describe,
+)
 
 
 def command_schema(name: str, *parts: type, skip: tuple[str, ...] = (), **extra: Any) -> type:
@@ -69,7 +78,27 @@ def _register_run_schemas() -> None:
     )
 
 
+def _register_resolvers() -> None:
+    """``${nfac.agents:}`` (every registered agent), ``${nfac.agents:learners}`` (those that
+    learn, which a study can tune), ``${nfac.agents:sb3}`` (Stable-Baselines3's) as
+    ``nfac|cacla|...``, and ``${nfac.envs:}``: the commands' help lists the agents their
+    registrations name and the worlds (``conf/train.yaml``, ``conf/tune.yaml``), so no help text
+    lists them by hand."""
+
+    def agents(which: str = "") -> str:
+        chosen = {"": tuple(AGENT_REGISTRY), "learners": AGENT_REGISTRY.learners()}
+        chosen[SB3] = AGENT_REGISTRY.of(SB3)
+        if which not in chosen:
+            raise ValueError(f"${{nfac.agents:{which}}}: must be one of {', '.join(chosen)}")
+        return "|".join(chosen[which])
+
+    OmegaConf.register_new_resolver("nfac.agents", agents, replace=True)
+    # ${nfac.envs:}: the env= choices (the worlds of envs/tasks.py, and gym)
+    OmegaConf.register_new_resolver("nfac.envs", lambda: "|".join(ENV_NAMES), replace=True)
+
+
 _register_run_schemas()  # before anything composes conf/
+_register_resolvers()
 
 
 def schema_error(e: BaseException) -> ConfigError | None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import operator
 import typing
 from dataclasses import dataclass, field
 from importlib import resources
@@ -19,7 +20,8 @@ from typing import Any, ClassVar, Union
 import yaml
 
 from envs.gym_tasks import GYM
-from envs.tasks import MAX_STEPS, TASKS
+from envs.tasks import MAX_STEPS, STEPS, TASKS
+from nfac.config.registry import ENGINE, SB3, Agent, Registry
 
 WORLDS = tuple(TASKS)  # the paper's worlds
 ENV_NAMES = (*WORLDS, GYM)  # env=: a paper world, or gym with env.id=<Gymnasium id>
@@ -86,7 +88,7 @@ class EnvConfig:
         task = TASKS[self.name]
         return {
             "name": self.name,
-            "measure": "steps",
+            "measure": STEPS,
             "lower_is_better": task.lower_is_better,
             "episode_limit": MAX_STEPS,
             "threshold": None,
@@ -365,6 +367,15 @@ class Sb3Config:
         }
         return to_config(type(self), values, "agent.")
 
+    def sb3_arguments(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The SB3 algorithm's keyword arguments and its ``policy_kwargs`` for these settings,
+        as plain values: ``activation_fn`` by name, TD3's ``action_noise`` as (kind, std);
+        ``nfac.engine.baselines`` makes the objects. Each algorithm adds its own."""
+        policy = {"net_arch": list(self.net_arch), "activation_fn": self.activation}
+        kw = {"learning_rate": self.learning_rate, "gamma": self.gamma}
+        kw["batch_size"] = self.batch_size
+        return kw, policy
+
 
 @dataclass
 class PpoConfig(Sb3Config):
@@ -409,6 +420,22 @@ class PpoConfig(Sb3Config):
         require(0 <= self.gae_lambda <= 1, "agent.gae_lambda", self.gae_lambda, "in [0, 1]")
         require(self.clip_range > 0, "agent.clip_range", self.clip_range, "> 0")
 
+    def sb3_arguments(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        kw, policy = super().sb3_arguments()
+        policy.update(log_std_init=self.log_std_init, ortho_init=self.ortho_init)
+        kw.update(
+            n_steps=self.n_steps,
+            n_epochs=self.n_epochs,
+            gae_lambda=self.gae_lambda,
+            clip_range=self.clip_range,
+            ent_coef=self.ent_coef,
+            vf_coef=self.vf_coef,
+            max_grad_norm=self.max_grad_norm,
+            use_sde=self.use_sde,
+            sde_sample_freq=self.sde_sample_freq,
+        )
+        return kw, policy
+
 
 @dataclass
 class OffPolicyConfig(Sb3Config):
@@ -425,6 +452,17 @@ class OffPolicyConfig(Sb3Config):
         _counts(self, "buffer_size", "train_freq", "gradient_steps")
         require(self.learning_starts >= 0, "agent.learning_starts", self.learning_starts, ">= 0")
         require(0 < self.tau <= 1, "agent.tau", self.tau, "in (0, 1]")
+
+    def sb3_arguments(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        kw, policy = super().sb3_arguments()
+        kw.update(
+            buffer_size=self.buffer_size,
+            learning_starts=self.learning_starts,
+            tau=self.tau,
+            train_freq=self.train_freq,
+            gradient_steps=self.gradient_steps,
+        )
+        return kw, policy
 
 
 @dataclass
@@ -452,6 +490,13 @@ class SacConfig(OffPolicyConfig):
         "gradient_steps": 1,
         "ent_coef": "auto",
     }
+
+    def sb3_arguments(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        kw, policy = super().sb3_arguments()
+        policy["log_std_init"] = self.log_std_init
+        auto = self.ent_coef.startswith("auto")
+        kw.update(ent_coef=self.ent_coef if auto else float(self.ent_coef), use_sde=self.use_sde)
+        return kw, policy
 
 
 @dataclass
@@ -494,29 +539,66 @@ class Td3Config(OffPolicyConfig):
         _one_of(self, "noise_type", ("none", "normal", "ornstein-uhlenbeck"))
         require(self.noise_std >= 0, "agent.noise_std", self.noise_std, ">= 0")
 
+    def sb3_arguments(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        kw, policy = super().sb3_arguments()
+        kw.update(
+            policy_delay=self.policy_delay,
+            target_policy_noise=self.target_policy_noise,
+            target_noise_clip=self.target_noise_clip,
+            action_noise=(self.noise_type, self.noise_std),
+        )
+        return kw, policy
 
-ENGINE_CONFIGS: dict[str, type] = {
-    "nfac": NfacConfig,
-    "cacla": CaclaConfig,
-    "random": RandomConfig,
-    "offnfac": OffnfacConfig,
-    "penfac": PenfacConfig,
-}
-SB3_CONFIGS: dict[str, type] = {"ppo": PpoConfig, "sac": SacConfig, "td3": Td3Config}
-AGENT_CONFIGS: dict[str, type] = {**ENGINE_CONFIGS, **SB3_CONFIGS}
-AGENTS = tuple(AGENT_CONFIGS)  # the agents' names, as WORLDS holds the worlds'
-ENGINE_AGENTS = tuple(ENGINE_CONFIGS)  # trained by the population engine (nfac.engine)
-SB3_AGENTS = tuple(SB3_CONFIGS)  # Stable-Baselines3's, one model per seed (nfac.engine.baselines)
-AgentConfig = (  # one agent's settings
-    NfacConfig
-    | CaclaConfig
-    | RandomConfig
-    | OffnfacConfig
-    | PenfacConfig
-    | PpoConfig
-    | SacConfig
-    | Td3Config
+
+# --- the agents' registrations: every place that names an agent is derived from these ---------
+# (nfac/config/registry.py: what an entry declares; docs/extending.md: adding an agent)
+
+AGENT_REGISTRY = Registry(  # in the order figures and tables show them
+    Agent(
+        NfacConfig,
+        "NFAC",
+        engine="nfac.engine.agents.nfac:NFAC",
+        reference="nfac.reference.nfac",
+        # Rprop fits on Cartpole's large values dominate; Acrobot's episodes are 500 steps early
+        cost={"cartpole": 50.0, "acrobot": 8.0},
+    ),
+    Agent(
+        CaclaConfig,
+        "CACLA",
+        engine="nfac.engine.agents.cacla:CACLA",
+        reference="nfac.reference.cacla",
+        cost={"acrobot": 8.0, "cartpole": 2.0},
+    ),
+    Agent(
+        RandomConfig,
+        "Random",
+        engine="nfac.engine.agents.random:Random",
+        learns=False,
+        cost={"acrobot": 1.5, "cartpole": 0.5},
+    ),
+    Agent(
+        OffnfacConfig,
+        "Off-policy NFAC",
+        engine="nfac.engine.agents.offnfac:OffNFAC",
+        reference="nfac.reference.offnfac",
+        cost={"cartpole": 80.0, "acrobot": 12.0},  # NFAC's fits on up to K episodes
+    ),
+    Agent(
+        PenfacConfig,
+        "PeNFAC",
+        engine="nfac.engine.agents.penfac:PeNFAC",
+        reference="nfac.reference.penfac",
+        cost={"acrobot": 4.0, "cartpole": 1.0},  # 40 Adam steps per batch of episodes
+    ),
+    Agent(PpoConfig, "PPO", sb3="PPO"),
+    Agent(SacConfig, "SAC", sb3="SAC"),
+    Agent(Td3Config, "TD3", sb3="TD3"),
 )
+AGENT_CONFIGS: dict[str, type] = AGENT_REGISTRY.configs()  # each agent's settings class
+AGENTS = tuple(AGENT_REGISTRY)  # the agents' names, as WORLDS holds the worlds'
+ENGINE_AGENTS = AGENT_REGISTRY.of(ENGINE)  # trained by the population engine (nfac.engine)
+SB3_AGENTS = AGENT_REGISTRY.of(SB3)  # Stable-Baselines3's, one model per seed (engine.baselines)
+AgentConfig = functools.reduce(operator.or_, AGENT_CONFIGS.values())  # any registered class
 
 
 def agent_config(name: str, **values: Any) -> AgentConfig:

@@ -1,4 +1,5 @@
-"""Stable-Baselines3's PPO, SAC and TD3 as agents of a run (``agent=ppo|sac|td3``).
+"""Stable-Baselines3's algorithms as agents of a run (``agent=ppo|sac|td3``: the registered
+agents whose ``sb3=`` names SB3's class, ``nfac/config/settings.py``).
 
 A population is several independent SB3 models trained one after another in this process, one
 per seed. Each model is built right before it trains, with SB3's ``seed=`` set to its own seed
@@ -25,7 +26,7 @@ import torch
 from envs.gym_tasks import GYM
 from envs.registration import IDS
 from envs.tasks import TASKS
-from nfac.config import TrainConfig
+from nfac.config import AGENT_REGISTRY, TrainConfig
 from nfac.engine.population import COLUMNS
 
 
@@ -34,45 +35,16 @@ def gym_id(cfg: TrainConfig) -> str:
     return cfg.env.id if cfg.env.name == GYM else IDS[cfg.env.name]
 
 
+ACTIVATIONS = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
+
+
 def algorithm_kwargs(cfg: TrainConfig, action_dim: int) -> dict[str, Any]:
-    """The SB3 constructor's keyword arguments for the run's agent settings."""
-    a = cfg.agent
-    activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[a.activation]
-    policy = {"net_arch": list(a.net_arch), "activation_fn": activation}
-    kw: dict[str, Any] = {"learning_rate": a.learning_rate, "gamma": a.gamma}
-    kw["batch_size"] = a.batch_size
-    if a.name == "ppo":
-        policy.update(log_std_init=a.log_std_init, ortho_init=a.ortho_init)
-        kw.update(
-            n_steps=a.n_steps,
-            n_epochs=a.n_epochs,
-            gae_lambda=a.gae_lambda,
-            clip_range=a.clip_range,
-            ent_coef=a.ent_coef,
-            vf_coef=a.vf_coef,
-            max_grad_norm=a.max_grad_norm,
-            use_sde=a.use_sde,
-            sde_sample_freq=a.sde_sample_freq,
-        )
-    else:  # off-policy: SAC, TD3
-        kw.update(
-            buffer_size=a.buffer_size,
-            learning_starts=a.learning_starts,
-            tau=a.tau,
-            train_freq=a.train_freq,
-            gradient_steps=a.gradient_steps,
-        )
-    if a.name == "sac":
-        policy["log_std_init"] = a.log_std_init
-        auto = a.ent_coef.startswith("auto")
-        kw.update(ent_coef=a.ent_coef if auto else float(a.ent_coef), use_sde=a.use_sde)
-    if a.name == "td3":
-        kw.update(
-            policy_delay=a.policy_delay,
-            target_policy_noise=a.target_policy_noise,
-            target_noise_clip=a.target_noise_clip,
-            action_noise=action_noise(a.noise_type, a.noise_std, action_dim),
-        )
+    """The SB3 constructor's keyword arguments for the run's agent settings (each settings
+    class says its own, ``Sb3Config.sb3_arguments``; here the names become objects)."""
+    kw, policy = cfg.agent.sb3_arguments()
+    policy["activation_fn"] = ACTIVATIONS[policy["activation_fn"]]
+    if "action_noise" in kw:
+        kw["action_noise"] = action_noise(*kw["action_noise"], action_dim)
     kw["policy_kwargs"] = policy
     return kw
 
@@ -138,7 +110,7 @@ class BaselineRun:
         vec = DummyVecEnv([lambda: Monitor(gym.make(env_id)) for _ in range(a.n_envs)])
         if a.normalize:
             vec = VecNormalize(vec, gamma=a.gamma)
-        cls = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[a.name]
+        cls = getattr(sb3, AGENT_REGISTRY[a.name].sb3)  # its registration names SB3's class
         kwargs = algorithm_kwargs(self.cfg, vec.action_space.shape[0])
         model = cls("MlpPolicy", vec, seed=seed, device="cpu", verbose=0, **kwargs)
         counter = episode_counter(self, i, seed, progress)

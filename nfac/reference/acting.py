@@ -48,4 +48,6 @@ def measure(world: str, steps: int, terminated: bool, truncated: bool) -> tuple[
     truncated: it is no success)."""
     if world == "acrobot":
         return (steps if terminated else MAX_STEPS), terminated
-    return steps - terminated, truncated and not terminated
+    if world == "cartpole":
+        return steps - terminated, truncated and not terminated
+    raise ValueError(f"the references measure no world {world!r}: write its measure here")

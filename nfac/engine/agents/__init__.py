@@ -1,18 +1,24 @@
-"""The agents, each batched over a population and readable in one file."""
+"""The agents, each batched over a population and readable in one file.
 
-from nfac.engine.agents.cacla import CACLA
-from nfac.engine.agents.nfac import NFAC
-from nfac.engine.agents.offnfac import OffNFAC
-from nfac.engine.agents.penfac import PeNFAC
-from nfac.engine.agents.random import Random
+Which class trains which agent is the agent's registration (``engine="module:Class"`` in
+``nfac.config.AGENT_REGISTRY``): ``AGENT_CLASSES`` is read from it, so a new agent's file is
+found without a line here (docs/extending.md).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from nfac.config import AGENT_REGISTRY, ENGINE_AGENTS
+
+
+def engine_class(name: str) -> type:
+    """The engine class of the registered agent ``name`` (``module:Class``, imported)."""
+    module, _, cls = AGENT_REGISTRY[name].engine.partition(":")
+    return getattr(importlib.import_module(module), cls)
+
 
 # the engine class that trains each agent, by name (nfac.config.AGENT_CONFIGS: its settings)
-AGENT_CLASSES = {
-    "nfac": NFAC,
-    "cacla": CACLA,
-    "random": Random,
-    "offnfac": OffNFAC,
-    "penfac": PeNFAC,
-}
+AGENT_CLASSES: dict[str, type] = {name: engine_class(name) for name in ENGINE_AGENTS}
 
-__all__ = ["AGENT_CLASSES", "CACLA", "NFAC", "OffNFAC", "PeNFAC", "Random"]
+__all__ = ["AGENT_CLASSES", "engine_class"]
