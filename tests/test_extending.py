@@ -41,8 +41,8 @@ from nfac.config import (
     EXPLORATIONS,
     SB3_AGENTS,
     WORLDS,
-    Agent,
     EnvConfig,
+    Registration,
     compose,
 )
 from nfac.config.composing import initialised
@@ -274,7 +274,7 @@ def test_a_new_entry_appears_in_every_table_the_registry_derives():
         NAME = "copy"
         name: str = "copy"
 
-    entry = Agent(Copy, "Copy", engine=AGENT_REGISTRY["cacla"].engine, reference="x.copy")
+    entry = Registration(Copy, "Copy", engine=AGENT_REGISTRY["cacla"].engine, reference="x.copy")
     registry = Registry(*AGENT_REGISTRY.values(), entry)
     assert tuple(registry)[-1] == "copy" and registry.of("engine")[-1] == "copy"
     assert registry.learners()[-1] == "copy" and registry.configs()["copy"] is Copy

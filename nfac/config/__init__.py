@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from nfac.config.registry import Agent
+from nfac.config.registry import Registration
 from nfac.config.settings import (
     AGENT_CONFIGS,
     AGENT_REGISTRY,
@@ -54,7 +54,7 @@ __all__ = [
     "SEED_LIMIT",
     "TRACES",
     "WORLDS",
-    "Agent",
+    "Registration",
     "AgentConfig",
     "ConfigError",
     "EnvConfig",

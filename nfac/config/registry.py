@@ -17,7 +17,7 @@ ENGINE, SB3 = "engine", "sb3"  # what trains an agent: the population engine, or
 
 
 @dataclass(frozen=True)
-class Agent:
+class Registration:
     """One agent's registration.
 
     ``config``: its settings dataclass (``NAME`` is the agent's name, ``agent=<name>``);
@@ -65,10 +65,10 @@ class Agent:
         return [f"agent {self.name}: {p}" for p in found]
 
 
-class Registry(Mapping[str, Agent]):
+class Registry(Mapping[str, Registration]):
     """The registered agents by name, in the order figures and tables show them."""
 
-    def __init__(self, *agents: Agent):
+    def __init__(self, *agents: Registration):
         self._agents = {a.name: a for a in agents}
         if len(self._agents) != len(agents):
             raise ValueError("two registrations share an agent name")
@@ -76,7 +76,7 @@ class Registry(Mapping[str, Agent]):
         if wrong:
             raise ValueError("; ".join(wrong))
 
-    def __getitem__(self, name: str) -> Agent:
+    def __getitem__(self, name: str) -> Registration:
         return self._agents[name]
 
     def __iter__(self) -> Iterator[str]:

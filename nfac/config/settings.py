@@ -21,7 +21,7 @@ import yaml
 
 from envs.gym_tasks import GYM
 from envs.tasks import MAX_STEPS, STEPS, TASKS
-from nfac.config.registry import ENGINE, SB3, Agent, Registry
+from nfac.config.registry import ENGINE, SB3, Registration, Registry
 
 WORLDS = tuple(TASKS)  # the paper's worlds
 ENV_NAMES = (*WORLDS, GYM)  # env=: a paper world, or gym with env.id=<Gymnasium id>
@@ -554,7 +554,7 @@ class Td3Config(OffPolicyConfig):
 # (nfac/config/registry.py: what an entry declares; docs/extending.md: adding an agent)
 
 AGENT_REGISTRY = Registry(  # in the order figures and tables show them
-    Agent(
+    Registration(
         NfacConfig,
         "NFAC",
         engine="nfac.engine.agents.nfac:NFAC",
@@ -562,37 +562,37 @@ AGENT_REGISTRY = Registry(  # in the order figures and tables show them
         # Rprop fits on Cartpole's large values dominate; Acrobot's episodes are 500 steps early
         cost={"cartpole": 50.0, "acrobot": 8.0},
     ),
-    Agent(
+    Registration(
         CaclaConfig,
         "CACLA",
         engine="nfac.engine.agents.cacla:CACLA",
         reference="nfac.reference.cacla",
         cost={"acrobot": 8.0, "cartpole": 2.0},
     ),
-    Agent(
+    Registration(
         RandomConfig,
         "Random",
         engine="nfac.engine.agents.random:Random",
         learns=False,
         cost={"acrobot": 1.5, "cartpole": 0.5},
     ),
-    Agent(
+    Registration(
         OffnfacConfig,
         "Off-policy NFAC",
         engine="nfac.engine.agents.offnfac:OffNFAC",
         reference="nfac.reference.offnfac",
         cost={"cartpole": 80.0, "acrobot": 12.0},  # NFAC's fits on up to K episodes
     ),
-    Agent(
+    Registration(
         PenfacConfig,
         "PeNFAC",
         engine="nfac.engine.agents.penfac:PeNFAC",
         reference="nfac.reference.penfac",
         cost={"acrobot": 4.0, "cartpole": 1.0},  # 40 Adam steps per batch of episodes
     ),
-    Agent(PpoConfig, "PPO", sb3="PPO"),
-    Agent(SacConfig, "SAC", sb3="SAC"),
-    Agent(Td3Config, "TD3", sb3="TD3"),
+    Registration(PpoConfig, "PPO", sb3="PPO"),
+    Registration(SacConfig, "SAC", sb3="SAC"),
+    Registration(Td3Config, "TD3", sb3="TD3"),
 )
 AGENT_CONFIGS: dict[str, type] = AGENT_REGISTRY.configs()  # each agent's settings class
 AGENTS = tuple(AGENT_REGISTRY)  # the agents' names, as WORLDS holds the worlds'
