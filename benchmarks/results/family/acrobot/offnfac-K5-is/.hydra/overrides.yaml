@@ -1,0 +1,8 @@
+- campaign=family
+- campaign.agents=[offnfac]
+- campaign.worlds=[acrobot]
+- campaign.overrides.offnfac.agent.buffer_episodes=5
+- campaign.overrides.offnfac.agent.trace=is
+- workers=2
+- progress=false
+- out=/work/main/benchmarks/results/family/acrobot/offnfac-K5-is
