@@ -11,6 +11,7 @@ defaults:
 seed: 0  # the population trains seeds seed .. seed + population - 1
 population: 16
 episodes: 300
+steps: null  # a budget in environment steps per seed, for every agent (null: episodes alone)
 threads: 1
 progress: true
 tuned: null  # a YAML file written by nfac-tune: its agent settings replace the defaults
@@ -42,6 +43,7 @@ hydra:
         seed=0                    the population trains seeds seed .. seed + population - 1
         population=16             seeds trained together in this process
         episodes=300              learning episodes per seed
+        steps=20000               and at most this many environment steps per seed (any agent)
         threads=1                 torch threads of this process
         progress=true             a bar on a terminal; piped or under SLURM, a log line a minute
         env.integrator=euler|rk4  env.exploration=epsilon_greedy|gaussian

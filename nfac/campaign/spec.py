@@ -37,8 +37,14 @@ class CampaignSpec:
     agents: list[str] | None = None  # required, and so are worlds and their episodes
     worlds: list[str] | None = None
     episodes: dict[str, int] | None = None
+    # per world, a budget in environment steps per seed for every agent (TrainConfig.steps);
+    # `episodes` then caps the episodes (none: the steps budget itself, the most it can hold)
+    steps: dict[str, int] | None = None
     chunk_size: int = 25
     overrides: dict[str, Any] | None = None
+    # the campaign's one world with its settings, as `env=gym env.id=<id>` gives it on the
+    # command line ({name: gym, id: Pendulum-v1}); the command line's env= wins
+    env: dict[str, Any] | None = None
 
 
 SETTINGS = tuple(f.name for f in dataclasses.fields(CampaignSpec))
@@ -72,7 +78,10 @@ class Campaign:
         runs = {}
         for cfg in configs:
             cfg = dataclasses.replace(cfg, progress=False, threads=1).validate()
-            runs[f"{cfg.agent.name}-{cfg.env.name}"] = dataclasses.asdict(cfg)
+            run = dataclasses.asdict(cfg)
+            if run["steps"] is None:  # no step budget: hashed as before the setting existed
+                del run["steps"]
+            runs[f"{cfg.agent.name}-{cfg.env.name}"] = run
         return cls(name, runs, chunk_size)
 
     def config(self) -> dict[str, Any]:
@@ -108,7 +117,8 @@ def _check(ok: bool, name: str, value: Any, allowed: str) -> None:
 
 def define(spec: dict[str, Any], env: dict[str, Any] | None = None) -> Campaign:
     """A campaign from its definition (a ``sweeps/campaign/*.yaml`` as a dict); ``env`` (the
-    command's ``env=gym env.id=Pendulum-v1``, as a dict) replaces its worlds by that one.
+    command's ``env=gym env.id=Pendulum-v1``, as a dict), or else the definition's own ``env``,
+    replaces its worlds by that one.
 
     Each run's config: the agent's defaults, then per-world defaults, then the ``preset``'s
     settings (via Hydra's config groups, as ``nfac-train`` composes them), then a tuned file if
@@ -119,9 +129,12 @@ def define(spec: dict[str, Any], env: dict[str, Any] | None = None) -> Campaign:
         raise CampaignError(f"unknown campaign setting {unknown[0]}; known: {', '.join(SETTINGS)}")
     name, seed, seeds = spec.get("name"), spec.get("seed", 0), spec.get("seeds")
     agents, worlds = list(spec.get("agents") or []), list(spec.get("worlds") or [])
+    env = env or spec.get("env")
     if env:
+        _check(isinstance(env, Mapping) and "name" in env, "campaign.env", env, "{name: <world>}")
         worlds = [env["name"]]
     episodes, overrides = dict(spec.get("episodes") or {}), dict(spec.get("overrides") or {})
+    steps = dict(spec.get("steps") or {})
     chunk_size, preset = spec.get("chunk_size", 25), spec.get("preset", "default")
     _check(preset in PRESETS, "preset", preset, f"one of {', '.join(PRESETS)}")
     _check(isinstance(name, str) and name.strip() != "", "campaign.name", name, "a name")
@@ -134,6 +147,10 @@ def define(spec: dict[str, Any], env: dict[str, Any] | None = None) -> Campaign:
         _check(agent in AGENTS, "campaign.agents", agent, f"one of {', '.join(AGENTS)}")
     for world in worlds:
         _check(world in ENV_NAMES, "campaign.worlds", world, f"one of {', '.join(ENV_NAMES)}")
+        budget = steps.get(world)
+        if budget is not None:
+            _check(is_int(budget) and budget >= 1, f"campaign.steps.{world}", budget, ">= 1")
+            episodes.setdefault(world, budget)  # no episode lasts less than a step
         n = episodes.get(world)
         _check(is_int(n) and n >= 1, f"campaign.episodes.{world}", n, "an integer >= 1")
     # keys for agents or worlds left out of this campaign are fine (e.g. campaign.agents=[nfac]);
@@ -156,6 +173,7 @@ def define(spec: dict[str, Any], env: dict[str, Any] | None = None) -> Campaign:
             extra = (overrides.get(agent), overrides.get(f"{agent}-{world}"))
             plain = compose_run(agent, world, *extra, preset=preset, env=env)
             plain.update(seed=seed, population=seeds, episodes=episodes[world])
+            plain.update(steps=steps.get(world))
             try:
                 plain, record = _tuned(plain, extra)
                 configs.append(from_dict(plain))

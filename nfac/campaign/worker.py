@@ -203,7 +203,8 @@ def chunk_problem(path: Path, chunk: Chunk) -> str | None:
     world = run["env"]["id"] if run["env"]["name"] == GYM else run["env"]["name"]
     if set(df.agent) != {run["agent"]["name"]} or set(df.env) != {world}:
         return "of another agent or world"
-    step_budget = run["agent"].get("steps") is not None  # seeds may end with fewer episodes
+    # seeds with a budget in steps may end with fewer episodes
+    step_budget = run.get("steps") is not None or run["agent"].get("steps") is not None
     if sorted(df.seed.unique().tolist()) != sorted(chunk.seeds):
         return "of other seeds"
     for _, rows in df.sort_values("episode").groupby("seed"):

@@ -528,7 +528,10 @@ def agent_config(name: str, **values: Any) -> AgentConfig:
 
 @dataclass
 class TrainConfig:
-    """One population run: seeds ``seed .. seed + population - 1``, ``episodes`` each."""
+    """One population run: seeds ``seed .. seed + population - 1``, ``episodes`` each, or
+    fewer where ``steps`` (a budget in environment steps per seed, for every agent) ends a seed
+    first: it stops at its ``steps``-th step, and the episode that cuts short is not recorded
+    (as SB3's ``Monitor`` records none)."""
 
     env: EnvConfig = field(default_factory=EnvConfig)
     agent: AgentConfig = field(default_factory=NfacConfig)
@@ -538,6 +541,7 @@ class TrainConfig:
     threads: int = 1  # torch threads: populations are parallel over agents, not inside ops
     progress: bool = True
     preset: str = "default"  # which conf/preset/ the agent's settings were composed with
+    steps: int | None = None  # environment steps per seed besides `episodes`; null: no budget
 
     def validate(self) -> TrainConfig:
         """Check every setting; an SB3 agent's unset settings are filled in first
@@ -559,6 +563,8 @@ class TrainConfig:
         require(isinstance(self.seed, int) and self.seed >= 0, "seed", self.seed, "an integer >= 0")
         require(self.population >= 1, "population", self.population, "an integer >= 1")
         require(self.episodes >= 1, "episodes", self.episodes, "an integer >= 1")
+        if self.steps is not None:
+            require(is_int(self.steps) and self.steps >= 1, "steps", self.steps, ">= 1 or null")
         require(self.threads >= 1, "threads", self.threads, "an integer >= 1")
         _check_bounds(self)
         return self

@@ -5,9 +5,9 @@ per seed. Each model is built right before it trains, with SB3's ``seed=`` set t
 (which seeds torch, NumPy, Python's ``random``, the action space and its envs' first
 ``reset(seed=...)``), so a seed alone gives the same episodes as inside any population. Each
 model trains on the world's Gymnasium id (a standard task, or ``nfac/Acrobot-v0`` and
-``nfac/Cartpole-v0``) until ``episodes`` episodes have ended, or ``agent.steps`` environment steps
-if that comes first; every ended episode is a row of the engine's results (``COLUMNS``), measured
-as the world measures it (``envs/tasks.py``, ``envs/gym_tasks.py``).
+``nfac/Cartpole-v0``) until ``episodes`` episodes have ended, or ``steps`` (or ``agent.steps``)
+environment steps if that comes first; every ended episode is a row of the engine's results
+(``COLUMNS``), measured as the world measures it (``envs/tasks.py``, ``envs/gym_tasks.py``).
 """
 
 from __future__ import annotations
@@ -143,7 +143,8 @@ class BaselineRun:
         model = cls("MlpPolicy", vec, seed=seed, device="cpu", verbose=0, **kwargs)
         counter = episode_counter(self, i, seed, progress)
         limit = self.facts["episode_limit"]
-        budget = a.steps or (self.cfg.episodes + a.n_envs) * limit  # the episodes end it first
+        steps = step_budget(self.cfg)
+        budget = steps or (self.cfg.episodes + a.n_envs) * limit  # the episodes end it first
         model.learn(total_timesteps=budget, callback=counter, progress_bar=False)
         if self._rows and self._rows[-1]["seed"] == seed:
             finite = all(bool(torch.isfinite(p).all()) for p in model.policy.parameters())
@@ -206,6 +207,13 @@ class BaselineRun:
         return df[COLUMNS].sort_values(["seed", "episode"], ignore_index=True)
 
 
+def step_budget(cfg: TrainConfig) -> int | None:
+    """A seed's budget in environment steps: the run's ``steps`` (every agent's) or the SB3
+    agent's own ``agent.steps``, the smaller where both are set; ``None``: episodes alone."""
+    given = [n for n in (cfg.steps, getattr(cfg.agent, "steps", None)) if n is not None]
+    return min(given) if given else None
+
+
 def episode_counter(run: BaselineRun, i: int, seed: int, progress):
     """The callback that records seed ``seed``'s episodes (SB3 is imported when a model trains:
     it is an optional extra)."""
@@ -240,7 +248,7 @@ def episode_counter(run: BaselineRun, i: int, seed: int, progress):
                 )
                 if self.progress is not None:
                     self.progress(1, int(run.reached.sum()))
-            steps = run.cfg.agent.steps  # PPO would finish its rollout past it otherwise
+            steps = step_budget(run.cfg)  # PPO would finish its rollout past it otherwise
             return bool(run.episodes[self.i] < budget) and (
                 steps is None or self.num_timesteps < steps
             )

@@ -17,7 +17,7 @@ import time
 from dataclasses import dataclass, field
 
 from nfac.config import TrainConfig
-from nfac.engine.baselines import make_run
+from nfac.engine.baselines import make_run, step_budget
 from nfac.engine.threads import limit_threads
 
 MILESTONES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)  # fractions of a run's episodes
@@ -43,12 +43,17 @@ class Window:
 
 @dataclass
 class Sample:
-    """One run's measured cost: its windows, and its projection per seed."""
+    """One run's measured cost: its windows, and its projection per seed. A run with a budget
+    in environment steps (``budget``) is projected per step: its milestones are fractions of
+    the episodes the budget holds at the task's longest episodes (``episodes``), and beyond
+    the sample each seed's remaining steps cost the last window's CPU-seconds per step."""
 
     name: str
-    episodes: int  # the run's
+    episodes: int  # the run's (with a step budget: at most the budget's longest episodes)
     seeds: int  # in the sample
     windows: list[Window] = field(default_factory=list)
+    budget: int | None = None  # environment steps per seed, if the run has a step budget
+    finished: bool = False  # the sample trained to its end (every seed out of episodes or steps)
 
     @property
     def reached(self) -> int:
@@ -56,21 +61,47 @@ class Sample:
 
     def per_seed(self) -> float:
         """CPU-seconds of one seed's whole run: the windows as measured, then the last window's
-        rate held to the run's last episode."""
+        rate held to the run's last episode (or, with a step budget, to its last step)."""
         if not self.windows:
             return math.nan
-        measured = sum(w.rate * (w.end - w.start) for w in self.windows)
-        return measured + self.windows[-1].rate * (self.episodes - self.reached)
+        if self.budget is None:
+            measured = sum(w.rate * (w.end - w.start) for w in self.windows)
+            return measured + self.windows[-1].rate * (self.episodes - self.reached)
+        measured = sum(w.cpu for w in self.windows) / self.seeds
+        if self.finished:
+            return measured
+        taken = sum(w.agent_episodes * w.steps for w in self.windows) / self.seeds
+        return measured + self.per_step() * max(0.0, self.budget - taken)
+
+    def per_step(self) -> float:
+        """CPU-seconds per environment step in the last window."""
+        last = self.windows[-1]
+        return last.cpu / max(last.agent_episodes * last.steps, 1.0)
 
     def summary(self) -> str:
         """``nfac-cartpole: episodes 1-600 of 3000 sampled, 21.0 -> 30.5 ms per agent-episode,
-        31 -> 44 steps``."""
+        31 -> 44 steps``; with a step budget, also the last window's cost per step."""
         first, last = self.windows[0], self.windows[-1]
-        return (
-            f"{self.name}: episodes 1-{self.reached} of {self.episodes} sampled, "
+        of = f"{self.episodes}" if self.budget is None else f"{self.budget} steps"
+        text = (
+            f"{self.name}: episodes 1-{self.reached} of {of} sampled, "
             f"{1000 * first.rate:.3g} -> {1000 * last.rate:.3g} ms per agent-episode, "
             f"{first.steps:.0f} -> {last.steps:.0f} steps per episode"
         )
+        if self.budget is not None:
+            text += f", {1000 * self.per_step():.3g} ms per step"
+        return text
+
+
+def budget_episodes(cfg: TrainConfig) -> tuple[int, int | None]:
+    """The episodes a run's sample takes its milestones from, and its step budget: ``episodes``
+    alone, or (with ``steps``) the episodes that many steps hold when every episode runs to the
+    task's limit, at most ``episodes``."""
+    steps = step_budget(cfg)
+    if steps is None:
+        return cfg.episodes, None
+    limit = int(cfg.env.facts()["episode_limit"])
+    return min(cfg.episodes, max(1, math.ceil(steps / limit))), steps
 
 
 def measure(
@@ -91,7 +122,8 @@ def measure(
     for name, cfg in runs.items():
         n = min(seeds if isinstance(seeds, int) else seeds[name], cfg.population)
         populations[name] = make_run(cfg, seeds=list(range(cfg.seed, cfg.seed + n)))
-        samples[name] = Sample(name, cfg.episodes, n)
+        episodes, steps = budget_episodes(cfg)
+        samples[name] = Sample(name, episodes, n, budget=steps)
     weight = weight or {name: cfg.population for name, cfg in runs.items()}
     spent = 0.0
     for i, fraction in enumerate(MILESTONES):
@@ -107,6 +139,7 @@ def measure(
         for name, s in samples.items():
             if targets[name] > s.reached and not populations[name].finished:
                 spent += _advance(populations[name], s, targets[name])
+            s.finished = populations[name].finished
         if all(p.finished for p in populations.values()):
             break
     return samples
@@ -136,7 +169,10 @@ def _advance_afresh(run, sample: Sample, until: int) -> float:
     new = df[df.episode > start]
     window = Window(start, until, max(cpu - before, 0.0), len(new), float(new.steps.mean()))
     sample.windows.append(window)
-    if until >= run.cfg.episodes:
+    out_of_steps = step_budget(run.cfg) is not None and bool(
+        (df.groupby("seed").size() < until).all()
+    )
+    if until >= run.cfg.episodes or out_of_steps:
         run.done[:] = True  # sampled to its end
     return cpu
 

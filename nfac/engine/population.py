@@ -62,7 +62,9 @@ def seed_streams(seed: int) -> tuple[np.random.Generator, np.random.Generator, n
 
 
 class PopulationRun:
-    """Trains ``cfg.population`` agents (seeds ``cfg.seeds``) for ``cfg.episodes`` episodes each."""
+    """Trains ``cfg.population`` agents (seeds ``cfg.seeds``) for ``cfg.episodes`` episodes each,
+    or until an agent has taken ``cfg.steps`` environment steps (its decision that reaches them
+    is its last, and an episode it cuts short is not recorded)."""
 
     def __init__(self, cfg: TrainConfig, seeds: list[int] | None = None):
         self.cfg = cfg
@@ -90,6 +92,7 @@ class PopulationRun:
         self.obs = self.inputs.see(everyone, self.worlds.reset(), self.worlds.steps)
         self.done = np.zeros(n, dtype=bool)
         self.episodes = np.zeros(n, dtype=np.int64)  # completed episodes
+        self.used = np.zeros(n, dtype=np.int64)  # environment steps of the ended episodes
         self.returns = np.zeros(n)
         self.length = np.zeros(n, dtype=np.int64)  # steps of the episode that ended
         self.measure = np.zeros(n)  # the world's measure of it (envs/tasks.py, envs/gym_tasks.py)
@@ -136,9 +139,13 @@ class PopulationRun:
         self.agent.observe(idx, s, u, a, reward, discount, s2, absorbing)
         self.obs[idx] = s2
         over |= self.agent.diverged[idx]  # a diverged agent is frozen: its episode ends here
+        if self.cfg.steps is not None:  # out of steps mid-episode: stop, the episode unrecorded
+            spent = ~over & (self.used[idx] + self.worlds.steps[idx] >= self.cfg.steps)
+            self.done[idx[spent]] = True
         ended = idx[over]
         if len(ended):
             w = self.worlds
+            self.used[ended] += w.steps[ended]
             self.length[ended] = w.steps[ended]
             if self.gym:  # the episode's return, and the task's solved threshold if it has one
                 measure = self.returns[ended]
@@ -178,6 +185,8 @@ class PopulationRun:
             }
         )
         self.done[idx] |= self.agent.diverged[idx] | (self.episodes[idx] >= self.cfg.episodes)
+        if self.cfg.steps is not None:
+            self.done[idx] |= self.used[idx] >= self.cfg.steps
         again = idx[~self.done[idx]]
         if len(again):
             self.obs[again] = self.inputs.see(
