@@ -29,11 +29,12 @@ KEPT = "rerun the same command to resume"  # the study's trials stay in its stor
 
 log = logging.getLogger("nfac.tune")
 
-# conf/tune.yaml's root schema: a run's settings and the study's, its space named by a string
+# conf/tune.yaml's root schema: a run's settings and the study's, its space named by a string; a
+# trial's budget is its episodes (a step budget, TrainConfig.steps, is not a study's setting)
 register_root(
     "tune_schema",
     command_schema(
-        "TuneCommand", TrainConfig, TuneConfig, skip=("train", "space", "fixed"), space=str
+        "TuneCommand", TrainConfig, TuneConfig, skip=("train", "space", "fixed", "steps"), space=str
     ),
 )
 
