@@ -126,9 +126,11 @@ def load_results(paths: Sources) -> pd.DataFrame:
     Cartpole: steps the pole stayed up), ``goal`` (bool), ``best`` (the run's best-so-far steps),
     ``diverged`` (bool), ``variant`` (what distinguishes the run: the label given for its path,
     or its manifest's, see :mod:`analysis.manifests`; ``""`` for the plain defaults); then
-    whatever else the writer stored (nfac-train: return, critic_error, fitted_iterations,
-    epochs, wall_time). Unusable input raises :class:`ResultsError`; :func:`load_store` adds
-    manifests, tuning and each campaign's coverage.
+    whatever else the writer stored (nfac-train: measure, return, critic_error,
+    fitted_iterations, epochs, wall_time, cpu_time), and ``population`` (the seeds of the run's
+    results file, which trained together in one process). Unusable input raises
+    :class:`ResultsError`; :func:`load_store` adds manifests, tuning and each campaign's
+    coverage.
     """
     return load_store(paths).frame
 
@@ -303,17 +305,24 @@ def _combine(parts: list[pd.DataFrame], files: list[Path]) -> pd.DataFrame:
     frame = frame.sort_values(RUN + ["episode"], ignore_index=True)
     _check_episodes(frame, files)
     frame = _with_best(frame, files)
+    # the seeds that trained together in one process (one results file): the engine's agents
+    # share that process's CPU clock (analysis.efficiency)
+    frame["population"] = frame.groupby(["_file", "env", "agent"])["seed"].transform("nunique")
     front = RUN + ["episode", "steps", "goal", "best", "diverged", "variant"]
     return frame[front + [c for c in frame.columns if c not in front and c != "_file"]]
 
 
 def _with_labels(frame: pd.DataFrame) -> pd.DataFrame:
     """The curve of each row: the agent's name while all its runs are one variant (Figure 2's
-    three curves), ``"agent (variant)"`` once they are several; a `label` column stays as is."""
+    three curves), ``"agent (variant)"`` once two of its variants share a world; variants on
+    different worlds only (one campaign per Gymnasium task) are one curve. A `label` column
+    stays as is."""
     if "variant" not in frame.columns:
         frame["variant"] = ""
     frame["variant"] = frame["variant"].fillna("")
-    several = frame.groupby("agent")["variant"].transform("nunique") > 1
+    kinds = frame.drop_duplicates(["agent", "env", "variant"])
+    shared = kinds.groupby(["agent", "env"]).size().gt(1).groupby(level="agent").any()
+    several = frame["agent"].map(shared).astype(bool)
     named = several & (frame["variant"] != "")
     derived = frame["agent"].where(~named, frame["agent"] + " (" + frame["variant"] + ")")
     frame["label"] = frame["label"].fillna(derived) if "label" in frame.columns else derived

@@ -52,13 +52,15 @@ def _text(value: Any) -> str:
 
 
 def run_configs(data: dict[str, Any]) -> dict[tuple[str, str], str]:
-    """Each run of a manifest, ``(agent, world)``, with its config as canonical JSON, less what
-    does not make a variant (seeds, episodes, threads)."""
+    """Each run of a manifest, ``(agent, world)`` (a Gymnasium task by its id), with its config
+    as canonical JSON, less what does not make a variant (seeds, episodes, threads)."""
     out = {}
     for run in defaults.runs_of(data.get("config") or {}).values():
         if not isinstance(run, dict) or not isinstance(run.get("agent"), dict):
             continue
-        key = (str(run["agent"].get("name")), str((run.get("env") or {}).get("name")))
+        env = run.get("env") or {}
+        world = env.get("id") if env.get("name") == "gym" else env.get("name")  # a task by its id
+        key = (str(run["agent"].get("name")), str(world).strip().lower())
         kept = {k: v for k, v in run.items() if k not in NOT_VARIANT}
         out[key] = json.dumps(kept, sort_keys=True, default=str)
     return out

@@ -12,11 +12,20 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-from analysis import keynumbers
+from analysis import benchmark, keynumbers
+from analysis.benchfigures import (
+    aggregates_figure,
+    efficiency_figure,
+    improvement_figure,
+    profiles_figure,
+)
+from analysis.benchsections import aggregates_section, efficiency_section
 from analysis.curves import quantile_curves, success_curves
-from analysis.document import render_html, render_markdown
+from analysis.document import Section, render_html, render_markdown
+from analysis.efficiency import efficiency_curves
 from analysis.figures import figure2, success_figure
 from analysis.load import ResultsStore, Tuning
+from analysis.scores import REFERENCES, reference_table, run_scores
 from analysis.sections import (
     data_section,
     figure2_section,
@@ -65,8 +74,10 @@ def build_report(
         "variant_comparisons": variant_table(frame),
         "run_health": health_table(frame),
     }
+    beyond, beyond_tables = benchmark_sections(frame, out_dir, n_resamples, seed)
     (out_dir / "data").mkdir(exist_ok=True)
-    for name, table in {"curves": curves, "success": success, **tables}.items():
+    every = {"curves": curves, "success": success, **tables, **beyond_tables}
+    for name, table in every.items():
         table.to_csv(out_dir / "data" / f"{name}.csv", index=False)
 
     # what ran, and what is missing, before any number; then what a reader came for (numbers,
@@ -85,6 +96,7 @@ def build_report(
             seed,
             worlds,
         ),
+        *beyond,
         preset_section(store),
         health_section(tables["run_health"], worlds),
         data_section(store, tables["run_health"], out_dir),
@@ -97,6 +109,44 @@ def build_report(
     html_path.write_text(render_html(title, doc, line), encoding="utf-8")
     md_path.write_text(render_markdown(title, doc, out_dir, line), encoding="utf-8")
     return ReportFiles(html_path, md_path, fig2 + succ)
+
+
+def benchmark_sections(
+    frame, out_dir: Path, n_resamples: int, seed: int
+) -> tuple[list[Section], dict]:
+    """Beyond the paper, where the results hold Gymnasium tasks: rliable's aggregates of the
+    runs' normalised scores, and sample efficiency against steps and CPU-seconds (their
+    sections, and their tables for ``data/``). None for the paper's worlds alone, whose report
+    stays as it was."""
+    specs = [spec for spec in worlds_in(frame["env"]) if not spec.paper_episodes]
+    tasks = [spec.name for spec in specs]
+    if not tasks:
+        return [], {}
+    frame = frame[frame["env"].isin(tasks)]
+    scores = run_scores(frame)
+    tables = {
+        "run_scores": scores,
+        "task_scores": benchmark.task_table(scores),
+        "references": reference_table(tasks),
+        "aggregates": benchmark.aggregate_table(scores, n_resamples, seed),
+        "profiles": benchmark.profile_table(scores, n_resamples, seed),
+        "improvement": benchmark.improvement_table(scores, n_resamples, seed),
+        "efficiency_steps": efficiency_curves(frame, "steps"),
+        "efficiency_cpu": efficiency_curves(frame, "cpu"),
+    }
+    figures = {}
+    if not tables["aggregates"].empty:
+        figures["aggregates"] = aggregates_figure(tables["aggregates"], out_dir)[0]
+        figures["profiles"] = profiles_figure(tables["profiles"], out_dir)[0]
+    if not tables["improvement"].empty:
+        figures["improvement"] = improvement_figure(tables["improvement"], out_dir)[0]
+    efficiency = efficiency_figure(tables["efficiency_steps"], tables["efficiency_cpu"], out_dir)
+    left_out = [spec.display for spec in specs if spec.name not in REFERENCES]
+    sections = [
+        aggregates_section(tables, figures, left_out, n_resamples, seed),
+        efficiency_section(efficiency[0]),
+    ]
+    return sections, tables
 
 
 def copy_filmstrips(store: ResultsStore, out_dir: Path) -> list[tuple[Path, Path]]:

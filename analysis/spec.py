@@ -99,6 +99,12 @@ AGENT_NAMES = {
 }
 
 
+# Stable-Baselines3's agents train their seeds one after another, each timing itself from its
+# start (``cpu_time`` is that seed's); the engine's agents share their population's process, and
+# its clock (``cpu_time`` is all the population's seeds' together)
+OWN_CLOCK = ("ppo", "sac", "td3")
+
+
 def display_name(label: str) -> str:
     """Curve name for humans: the paper's spelling for the three agents, also before a variant
     (``"nfac (tuned)"`` -> ``"NFAC (tuned)"``), the label otherwise."""

@@ -98,3 +98,55 @@ def write_campaign(
         chunk.to_parquet(directory / "chunks" / f"chunk-{i:03d}.parquet", index=False)
     (directory / "manifest.json").write_text(json.dumps(manifest or {}, indent=2))
     return directory
+
+
+# Gymnasium tasks as their manifests record them (envs/gym_tasks.py: `worlds` facts)
+TASKS = {
+    "Pendulum-v1": {"episode_limit": 200, "threshold": None},
+    "MountainCarContinuous-v0": {"episode_limit": 999, "threshold": 90.0},
+    "InvertedPendulum-v5": {"episode_limit": 1000, "threshold": 950.0},
+}
+
+
+def task_facts(*tasks: str) -> dict[str, dict[str, Any]]:
+    """The manifest's ``worlds`` for these tasks: how each is judged."""
+    return {
+        t: {"name": t, "measure": "return", "lower_is_better": False, **TASKS[t]} for t in tasks
+    }
+
+
+def task_run(
+    agent: str,
+    task: str,
+    seed: int,
+    returns: Sequence[float] | np.ndarray,
+    lengths: Sequence[int] | np.ndarray | int,
+    cpu_per_step: float = 1e-3,
+) -> pd.DataFrame:
+    """One run on a Gymnasium task as nfac-train writes it: `measure` and `return` are the
+    episode's return, `steps` its length, `cpu_time` the clock so far (`cpu_per_step` seconds
+    per step)."""
+    returns = np.asarray(returns, dtype=float)
+    lengths = np.broadcast_to(np.asarray(lengths, dtype=np.int64), returns.shape)
+    threshold = TASKS[task]["threshold"]
+    goal = returns >= threshold if threshold is not None else np.zeros(returns.size, bool)
+    episode = np.arange(1, returns.size + 1, dtype=np.int64)
+    return pd.DataFrame(
+        {
+            "agent": agent,
+            "env": task,
+            "seed": np.int64(seed),
+            "episode": episode,
+            "steps": lengths,
+            "measure": returns,
+            "return": returns,
+            "goal": goal,
+            "best": np.maximum.accumulate(returns),
+            "critic_error": np.nan,
+            "fitted_iterations": np.zeros_like(episode),
+            "epochs": np.zeros_like(episode),
+            "wall_time": np.cumsum(lengths) * cpu_per_step,
+            "cpu_time": np.cumsum(lengths) * cpu_per_step,
+            "diverged": np.zeros(returns.size, bool),
+        }
+    )
