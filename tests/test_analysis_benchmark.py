@@ -173,3 +173,35 @@ def test_the_paper_worlds_alone_get_no_benchmark_sections(tmp_path: Path) -> Non
     )
     assert benchmark_sections(frame, tmp_path, 50, 0) == ([], {})
     assert list(tmp_path.iterdir()) == []
+
+
+def test_one_campaign_per_task_gives_one_curve_per_agent(tmp_path: Path) -> None:
+    """Campaigns of one task each (their names, and their runs' env.id, differ) are not
+    variants of each other: an agent's runs on the three tasks are one curve."""
+    chunks = campaign_chunks()
+    for task in TASKS:
+        runs = {
+            f"{agent}-gym": {"agent": {"name": agent}, "env": {"name": "gym", "id": task}}
+            for agent in AGENTS
+        }
+        manifest = {
+            "config": {"name": f"bench-{task}", "runs": runs},
+            "config_hash": task,
+            "variant": {"label": "gym" if task != TASKS[0] else f"bench-{task}"},
+            "worlds": task_facts(task),
+        }
+        mine = [c for c in chunks if c["env"].iloc[0] == task]
+        write_campaign(tmp_path / task, mine, manifest)
+    frame = load_results([tmp_path / task for task in TASKS])
+    assert set(frame["label"]) == set(AGENTS)
+    # one label over two tasks' configs needs no config hash to tell them apart
+    assert set(frame.loc[frame.env != TASKS[0].lower(), "variant"]) == {"gym"}
+    # two variants of one agent on one task are still two curves
+    again = tmp_path / "again"
+    write_campaign(again, chunks[:1], {"variant": {"label": "other"}, "worlds": task_facts(*TASKS)})
+    both = load_results([tmp_path / TASKS[0], again])
+    agent = chunks[0]["agent"].iloc[0]
+    assert set(both.loc[both.agent == agent, "label"]) == {
+        f"{agent} (bench-{TASKS[0]})",
+        f"{agent} (other)",
+    }
