@@ -125,3 +125,21 @@ def test_the_estimate_of_a_step_budget_is_projected_per_step():
     assert done.per_seed() == pytest.approx(5.0)
     assert "ms per step" in sample.summary() and "of 1000 steps" in sample.summary()
     assert np.isnan(Sample("y", 20, 2, budget=1000).per_seed())
+
+
+def test_a_window_that_measured_nothing_falls_back_to_the_whole_sample():
+    # an SB3 run trained afresh can come out cheaper than the windows before: its window is 0
+    sample = Sample("x", 20, 2, [Window(0, 2, 6.0, 4, 50.0), Window(2, 4, 0.0, 4, 100.0)], 1000)
+    assert sample.per_step() == pytest.approx(6.0 / 600)
+
+
+def test_the_sample_of_a_step_budget_follows_the_episodes_it_holds():
+    from nfac.engine.cost import assumption, measure
+
+    cfg = task("random", "episodes=100000", "steps=20000")  # episodes of about 6 steps
+    (sample,) = measure({"r": cfg}, budget=5.0, seeds=2).values()
+    # it starts from 20 episodes (20000 steps at 1000 a episode) and then takes the episodes
+    # that 20000 steps hold at the length it sees, far more than 20
+    assert sample.episodes > 1000 and sample.reached > 20
+    assert sample.budget == 20000 and not sample.finished
+    assert "of each run's episodes or steps" in assumption({"r": sample})

@@ -70,13 +70,20 @@ class Sample:
         measured = sum(w.cpu for w in self.windows) / self.seeds
         if self.finished:
             return measured
-        taken = sum(w.agent_episodes * w.steps for w in self.windows) / self.seeds
-        return measured + self.per_step() * max(0.0, self.budget - taken)
+        return measured + self.per_step() * max(0.0, self.budget - self.taken())
+
+    def taken(self) -> float:
+        """Environment steps per seed in the sample."""
+        return sum(w.agent_episodes * w.steps for w in self.windows) / self.seeds
 
     def per_step(self) -> float:
-        """CPU-seconds per environment step in the last window."""
+        """CPU-seconds per environment step in the last window (over the whole sample where
+        the last window measured nothing: a run trained afresh to it may come out cheaper than
+        the windows before, its difference clipped to 0)."""
         last = self.windows[-1]
-        return last.cpu / max(last.agent_episodes * last.steps, 1.0)
+        if last.cpu > 0 and last.agent_episodes * last.steps > 0:
+            return last.cpu / (last.agent_episodes * last.steps)
+        return sum(w.cpu for w in self.windows) / max(self.taken() * self.seeds, 1.0)
 
     def summary(self) -> str:
         """``nfac-cartpole: episodes 1-600 of 3000 sampled, 21.0 -> 30.5 ms per agent-episode,
@@ -139,6 +146,10 @@ def measure(
         for name, s in samples.items():
             if targets[name] > s.reached and not populations[name].finished:
                 spent += _advance(populations[name], s, targets[name])
+                if s.budget is not None and s.taken() > 0:  # the episodes the budget holds,
+                    # at the episodes' mean length so far (short early episodes hold many)
+                    held = math.ceil(s.budget * s.reached / s.taken())
+                    s.episodes = min(runs[name].episodes, max(s.reached, held))
             s.finished = populations[name].finished
         if all(p.finished for p in populations.values()):
             break
@@ -179,18 +190,32 @@ def _advance_afresh(run, sample: Sample, until: int) -> float:
 
 def assumption(samples: dict[str, Sample]) -> str:
     """What a projection from ``samples`` assumes, in one sentence."""
-    short = [s for s in samples.values() if s.reached < s.episodes]
+    short = [s for s in samples.values() if not s.finished and _share(s) < 1]
     seeds = "/".join(str(n) for n in sorted({s.seeds for s in samples.values()}))
     base = f"a population of {seeds} seeds per run stands for all its seeds"
     if not short:
         return f"every run was sampled to its end; {base}"
-    shares = sorted({round(100 * s.reached / s.episodes) for s in short})
+    shares = sorted({round(100 * _share(s)) for s in short})
+    if any(s.budget is not None for s in short):
+        return (
+            f"sampled to {'/'.join(f'{p}%' for p in shares)} of each run's episodes or steps; "
+            "beyond that each run's cost per agent-episode, or per step under a step budget, is "
+            "held at its last window's, but NFAC's grows as its episodes lengthen and its fits "
+            f"grow, so a run still learning there can cost more; {base}"
+        )
     return (
         f"sampled to {'/'.join(f'{p}%' for p in shares)} of each run's episodes; beyond that "
         "each run's cost per agent-episode is held at its last window's, but NFAC's grows as "
         "its episodes lengthen and its fits grow, so a run still learning there can cost more; "
         f"{base}"
     )
+
+
+def _share(sample: Sample) -> float:
+    """How far a sample got: a share of its run's episodes, or of its step budget."""
+    if sample.budget is not None:
+        return sample.taken() / sample.budget if sample.windows else 0.0
+    return sample.reached / sample.episodes
 
 
 def hours(seconds: float) -> str:
