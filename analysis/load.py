@@ -378,6 +378,10 @@ def _check_schema(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
 
 def _coerce(column: pd.Series, kind: str, path: Path) -> pd.Series:
     name = column.name
+    if column.empty:  # a run that recorded no episode (a step budget shorter than its first)
+        return column.astype(
+            {"string": str, "integer": "int64", "number": float, "bool": bool}[kind]
+        )
     if column.isna().any():
         row = int(np.flatnonzero(column.isna().to_numpy())[0])
         raise ResultsError(

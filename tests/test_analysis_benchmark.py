@@ -205,3 +205,16 @@ def test_one_campaign_per_task_gives_one_curve_per_agent(tmp_path: Path) -> None
         f"{agent} (bench-{TASKS[0]})",
         f"{agent} (other)",
     }
+
+
+def test_a_results_file_without_rows_loads_as_no_runs(tmp_path: Path) -> None:
+    """A step budget shorter than a run's first episode leaves its chunk without rows (SB3's
+    runs write a frame of the columns alone): the report reads the others."""
+    from nfac.engine.population import COLUMNS
+
+    run = task_run("sac", "Pendulum-v1", 0, [-1000.0, -500.0], 200)
+    empty = pd.DataFrame(columns=COLUMNS)
+    write_campaign(tmp_path, [run, empty], {"worlds": task_facts("Pendulum-v1")})
+    frame = load_results(tmp_path)
+    assert len(frame) == 2 and frame["seed"].dtype == np.int64
+    assert run_scores(frame)["score"].tolist() == [-750.0]
