@@ -33,7 +33,7 @@ class EnvSpec:
         return f"{self.display} ({'lower' if self.lower_is_better else 'higher'} is better)"
 
 
-ENVS: dict[str, EnvSpec] = {
+WORLD_SPECS: dict[str, EnvSpec] = {  # the engine's own worlds, fixed
     "acrobot": EnvSpec(
         name="acrobot",
         display="Acrobot",
@@ -51,6 +51,10 @@ ENVS: dict[str, EnvSpec] = {
         goal_text=f"held the pole {HORIZON} steps",
     ),
 }
+
+# Every world the analysis knows: the engine's, then the Gymnasium tasks that loaded manifests
+# record (add_tasks), so ENVS grows within a process while WORLD_SPECS never changes.
+ENVS: dict[str, EnvSpec] = dict(WORLD_SPECS)
 
 
 def task_spec(facts: dict) -> EnvSpec:

@@ -5,13 +5,15 @@ from __future__ import annotations
 
 import pytest
 
-from analysis.spec import ENVS, HORIZON
+from analysis.spec import ENVS, HORIZON, WORLD_SPECS
 from envs.tasks import MAX_STEPS, TASKS
 
 
 def test_the_analysis_knows_exactly_the_engines_worlds() -> None:
-    assert list(ENVS) == list(TASKS)
-    assert all(spec.name == name == TASKS[name].name for name, spec in ENVS.items())
+    # WORLD_SPECS, not ENVS: loading a Gymnasium task's results adds it to ENVS for the process
+    assert list(WORLD_SPECS) == list(TASKS)
+    assert all(spec.name == name == TASKS[name].name for name, spec in WORLD_SPECS.items())
+    assert all(ENVS[name] == spec for name, spec in WORLD_SPECS.items())
 
 
 @pytest.mark.parametrize("world", list(TASKS))
@@ -25,7 +27,7 @@ def test_the_horizon_is_the_worlds_episode_limit() -> None:
 
 
 def test_titles_say_the_direction_of_better() -> None:
-    assert [spec.title for spec in ENVS.values()] == [
+    assert [spec.title for spec in WORLD_SPECS.values()] == [
         "Acrobot (lower is better)",
         "Cartpole (higher is better)",
     ]
