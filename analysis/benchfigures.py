@@ -152,6 +152,7 @@ def _efficiency_panel(ax: Axes, rows: pd.DataFrame, styles: dict) -> None:
             color=color,
             lw=width,
             zorder=3 + k,
+            marker="o" if len(curve) < 3 else None,  # a point or two: no line to see
             label=f"{display_name(pair[1])} (n={int(curve['runs'].iloc[0])})",
         )
         line.set_linestyle(dashes)

@@ -1,5 +1,5 @@
 """Sample efficiency and cost side by side: what each run earns against the environment steps it
-has taken, and against the CPU-seconds it has cost, as quantiles over runs on a common grid.
+has taken, and against the CPU-seconds it has cost, as quantiles over runs on each curve's grid.
 
 At a grid point x a run's value is its score so far: the mean measure of its last
 ``FINAL_EPISODES`` episodes that ended by x (the same definition as its final score,
@@ -19,7 +19,7 @@ from analysis.load import CURVE, RUN
 from analysis.scores import FINAL_EPISODES
 from analysis.spec import ENVS, OWN_CLOCK
 
-POINTS = 100  # grid points per task, up to the longest run's end
+POINTS = 100  # grid points per curve, up to its longest run's end
 AXES = {"steps": "environment steps", "cpu": "CPU-seconds per run"}
 
 
@@ -56,18 +56,17 @@ def _measure(frame: pd.DataFrame) -> pd.Series:
 
 def efficiency_curves(frame: pd.DataFrame, axis: str, points: int = POINTS) -> pd.DataFrame:
     """Median and quartiles over runs of the score so far at ``points`` grid points of ``axis``
-    (``"steps"`` or ``"cpu"``), per task and curve. Columns: env, agent, label, x, n (runs
-    present at x), runs (the curve's), q25, median, q75. Only points where at least half of a
-    curve's runs are present are kept; curves without CPU times are left out of ``"cpu"``."""
+    (``"steps"`` or ``"cpu"``), per task and curve (each curve on its own grid). Columns: env,
+    agent, label, x, n (runs present at x), runs (the curve's), q25, median, q75. Only points
+    where at least half of a curve's runs are present are kept; curves without CPU times are
+    left out of ``"cpu"``."""
     column = {"steps": "env_steps", "cpu": "cpu_seconds"}[axis]
     data = with_axes(frame)
     out = []
     for env, rows in data.groupby("env", sort=False):
         timed = rows[rows[column].notna()]
-        if timed.empty:
-            continue
-        grid = _grid(timed, column, points, log=axis == "cpu")
         for (agent, label), curve in timed.groupby(["agent", "label"], sort=False):
+            grid = _grid(curve, column, points, log=axis == "cpu")
             values = np.stack(
                 [
                     _at(run[column].to_numpy(), run["recent"].to_numpy(), grid)
@@ -100,15 +99,15 @@ def efficiency_curves(frame: pd.DataFrame, axis: str, points: int = POINTS) -> p
 
 
 def _grid(rows: pd.DataFrame, column: str, points: int, log: bool) -> np.ndarray:
-    """``points`` from 0 to the longest run's end (steps), or, for costs that differ by orders
-    of magnitude between agents, evenly on a logarithmic scale from the earliest first
-    episode's end to the costliest run's end."""
+    """A curve's ``points``: from 0 to its longest run's end (steps), or, for costs that differ
+    by orders of magnitude between agents, evenly on a logarithmic scale from its earliest first
+    episode's end to its costliest run's end."""
     high = float(rows[column].max())
     if not log:
         return np.linspace(0, high, points + 1)[1:]
     first = rows.groupby(RUN, sort=False)[column].min()
     low = float(first[first > 0].min()) if (first > 0).any() else high
-    return np.geomspace(low, max(high, low), points)
+    return np.unique(np.geomspace(low, max(high, low), points))  # one point if low == high
 
 
 def _at(xs: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:

@@ -18,6 +18,7 @@ from analysis.efficiency import efficiency_curves, with_axes
 from analysis.load import check_frame
 from analysis.report import benchmark_sections
 from analysis.scores import FINAL_EPISODES, REFERENCES, Reference, run_scores
+from analysis.spec import ENVS
 from tests.helpers.synthetic import run_frame, task_facts, task_run, write_campaign
 
 AGENTS = {"nfac": 0.5, "cacla": 0.3, "random": 0.0, "ppo": 0.6, "sac": 1.0, "td3": 0.8}
@@ -51,6 +52,16 @@ def campaign_chunks() -> list[pd.DataFrame]:
                 runs.append(task_run(agent, task, seed, returns, limit, COST[agent] * share))
             chunks.append(pd.concat(runs, ignore_index=True))
     return chunks
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _world_specs_restored():
+    """Loading a task's manifest makes the task known to analysis.spec (ENVS, a module global):
+    this module's tasks are forgotten after it, as other modules expect the paper's worlds."""
+    saved = dict(ENVS)
+    yield
+    ENVS.clear()
+    ENVS.update(saved)
 
 
 @pytest.fixture(scope="module")
