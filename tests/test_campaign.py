@@ -362,9 +362,9 @@ def test_bad_runner_settings_are_one_line_errors(tmp_path):
     proc = nfac_campaign("campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "choose one of figure2, figure2-tuned, gym, quick" in lines[0], (
-        proc.stderr
-    )
+    shipped = "bench-invertedpendulum, bench-mountaincar, bench-pendulum, bench-pendulum-100k, "
+    shipped += "figure2, figure2-tuned, gym, quick"
+    assert len(lines) == 1 and f"choose one of {shipped}" in lines[0], proc.stderr
 
 
 def test_train_multirun_on_the_joblib_launcher(tmp_path):

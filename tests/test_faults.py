@@ -158,7 +158,11 @@ CASES = [
         "campaign-unknown-name-with-a-list",
         "nfac-campaign",
         ["campaign=nope", "campaign.agents=[nfac,cacla]", "out={tmp}/out"],
-        ["campaign", "choose one of figure2, figure2-tuned, gym, quick"],
+        [
+            "campaign",
+            "choose one of bench-invertedpendulum, bench-mountaincar, bench-pendulum, "
+            "bench-pendulum-100k, figure2, figure2-tuned, gym, quick",
+        ],
         absent=["out"],
     ),
     Case(
