@@ -226,7 +226,7 @@ CASES = [
         "campaign-unknown-key",
         "nfac-campaign",
         [*TINY_CAMPAIGN, "campaign.seedz=3", "out={tmp}/out"],
-        ["unknown setting campaign.seedz", "known: agents, chunk_size, episodes, name"],
+        ["unknown setting campaign.seedz", "known: agents, chunk_size, env, episodes, name"],
         absent=["out"],
     ),
     Case(
