@@ -55,9 +55,9 @@ hydra:
         nfac-campaign campaign.overrides.cacla-cartpole.tuned=FILE   a run's tuned file
         nfac-campaign out=runs/mine                resume runs/mine as it was defined
 
-      Campaigns (campaign=NAME): figure2, figure2-tuned, quick, gym, bench-pendulum,
-      bench-mountaincar, bench-invertedpendulum, bench-pendulum-100k (docs/benchmarks/README.md),
-      defined in sweeps/campaign/NAME.yaml.
+      Campaigns (campaign=NAME): figure2, figure2-tuned, quick, gym, family (docs/nfac-family.md),
+      bench-pendulum, bench-mountaincar, bench-invertedpendulum, bench-pendulum-100k
+      (docs/benchmarks/README.md), defined in sweeps/campaign/NAME.yaml.
       Rerun the same command to resume; a campaign grows by more seeds (campaign.seeds=16 after
       8: the new seeds' chunks are added, the old ones kept); any other change is refused unless
       fresh=true. Piped or under SLURM, progress is a log line a minute (no bar frames).

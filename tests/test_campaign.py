@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pandas as pd
 import psutil
@@ -24,6 +25,7 @@ from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
+DEFINITIONS = Path(__file__).resolve().parents[1] / "sweeps" / "campaign"
 SMALL_NFAC = dict(actor_epochs=100, critic_epochs=100, fitted_iterations=3)
 # the quick campaign's own overrides replaced by small NFAC caps
 NFAC_CAPS = [
@@ -362,8 +364,7 @@ def test_bad_runner_settings_are_one_line_errors(tmp_path):
     proc = nfac_campaign("campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    shipped = "bench-invertedpendulum, bench-mountaincar, bench-pendulum, bench-pendulum-100k, "
-    shipped += "figure2, figure2-tuned, gym, quick"
+    shipped = ", ".join(sorted(p.stem for p in DEFINITIONS.glob("*.yaml")))  # every one, sorted
     assert len(lines) == 1 and f"choose one of {shipped}" in lines[0], proc.stderr
 
 

@@ -4,6 +4,7 @@ internal groups, the command's job name and its log file, and no bar frames in a
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -45,6 +46,17 @@ def test_help_has_examples_and_a_line_per_key(tmp_path, prog, keys):
     for key in keys:
         assert key in text
     assert f'eval "$({prog} -sc install=bash)"' in text
+
+
+def test_campaign_help_names_every_shipped_definition(tmp_path):
+    proc = command("nfac-campaign", "--help", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    listed = proc.stdout.split("Campaigns (campaign=NAME):")[1].split("defined in")[0]
+    names = {w.strip(",") for w in listed.split()}
+    shipped = {
+        p.stem for p in (Path(__file__).resolve().parents[1] / "sweeps/campaign").glob("*.yaml")
+    }
+    assert shipped <= names, shipped - names
 
 
 @pytest.mark.parametrize("prog", ["nfac-train", "nfac-campaign"])

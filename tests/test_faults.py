@@ -32,6 +32,7 @@ from nfac.config import ConfigError, EnvConfig, TrainConfig, agent_config
 from nfac.engine.population import TIMES
 from nfac.store.results import umask, write_json
 
+ROOT = Path(__file__).resolve().parents[1]
 MAINS = {"nfac-train": cli.main, "nfac-campaign": campaign_module.main, "nfac-tune": tune_cli.main}
 TINY_CAMPAIGN = [
     "campaign.agents=[random]",
@@ -160,8 +161,8 @@ CASES = [
         ["campaign=nope", "campaign.agents=[nfac,cacla]", "out={tmp}/out"],
         [
             "campaign",
-            "choose one of bench-invertedpendulum, bench-mountaincar, bench-pendulum, "
-            "bench-pendulum-100k, figure2, figure2-tuned, gym, quick",
+            "choose one of "  # every shipped definition, sorted
+            + ", ".join(sorted(p.stem for p in (ROOT / "sweeps" / "campaign").glob("*.yaml"))),
         ],
         absent=["out"],
     ),
