@@ -356,6 +356,30 @@ def test_a_study_made_before_a_setting_existed_resumes_while_it_holds_its_defaul
         open_study(config(tmp_path, "agent.time_input=true"))
 
 
+def test_a_stopped_reevaluation_keeps_the_trials_it_finished(tmp_path, monkeypatch):
+    from nfac.tune import export
+
+    cfg = config(tmp_path, "trials=3", "reevaluate.top=2", "baseline=true", "workers=1")
+    study = open_study(cfg)
+    run_worker(cfg)  # the three trials, then a re-evaluation that stops in its second trial
+    real, calls = export._fresh_run, []
+
+    def stopped_in_the_second(*job):
+        calls.append(job)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*job)
+
+    monkeypatch.setattr(export, "_fresh_run", stopped_in_the_second)
+    with pytest.raises(KeyboardInterrupt):
+        export.reevaluate(cfg, study)
+    kept = optuna.load_study(study_name="t", storage=f"sqlite:///{cfg.out}/study.db")
+    assert len(kept.user_attrs["reevaluated"]) == 1  # the first is stored, not run again
+    monkeypatch.setattr(export, "_fresh_run", real)
+    done = export.reevaluate(cfg, kept)
+    assert len(done) >= 2 and all(r["fresh_score"] is not None for r in done)
+
+
 def test_interrupted_trials_are_void_and_retried_first(tmp_path):
     cfg = config(tmp_path)
     study = open_study(cfg)

@@ -113,15 +113,11 @@ def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
             episodes,
             min(cfg.workers, len(jobs)),
         )
-    if cfg.workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(
-            min(cfg.workers, len(jobs)), mp_context=get_context("spawn")
-        ) as ex:
-            runs = list(ex.map(_fresh_run, *zip(*jobs, strict=True)))
-    else:
-        runs = [_fresh_run(*job) for job in jobs]
-    for t, run in zip(todo, runs, strict=True):
+
+    def record(t: FrozenTrial, run: dict[str, Any]) -> None:
+        # stored as each one ends: a re-evaluation of hours stopped midway keeps what it finished
         cache[str(t.number)] = {**run, "fresh_seeds": seeds, "episodes": episodes}
+        study.set_user_attr("reevaluated", cache)
         log.info(
             "trial %d: %.4g on tuning seeds, %.4g on fresh seeds (%d of %d at the goal)",
             t.number,
@@ -130,8 +126,16 @@ def reevaluate(cfg: TuneConfig, study: optuna.Study) -> list[dict[str, Any]]:
             run["reached_goal"],
             len(seeds),
         )
-    if todo:
-        study.set_user_attr("reevaluated", cache)
+
+    if cfg.workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(
+            min(cfg.workers, len(jobs)), mp_context=get_context("spawn")
+        ) as ex:
+            for t, run in zip(todo, ex.map(_fresh_run, *zip(*jobs, strict=True)), strict=True):
+                record(t, run)
+    else:
+        for t, job in zip(todo, jobs, strict=True):
+            record(t, _fresh_run(*job))
     return [
         {
             "trial": t.number,
