@@ -52,8 +52,10 @@ study-cacla-cartpole: $(STAMP)  ## the CACLA Cartpole study (80 trials x 8 seeds
 	$(call study,cacla,cartpole) trials=80 episodes=2000 report_every=200 pruner.warmup_episodes=800
 study-cacla-acrobot: $(STAMP)  ## the CACLA Acrobot study (80 trials x 8 seeds x 1000 episodes)
 	$(call study,cacla,acrobot) trials=80 episodes=1000 report_every=100 pruner.warmup_episodes=400
+# NFAC Acrobot prunes the settings no campaign could afford (docs/tuning.md: the cost cap)
 study-nfac-acrobot: $(STAMP)  ## the NFAC Acrobot study (30 trials x 8 seeds x 500 episodes)
-	$(call study,nfac,acrobot) trials=30 episodes=500 report_every=50 pruner.warmup_episodes=200
+	$(call study,nfac,acrobot) trials=30 episodes=500 report_every=50 pruner.warmup_episodes=200 \
+	    pruner.max_cpu_per_episode=1.0
 
 studies-status: $(STAMP)  ## where the four studies stand, from their journals (docs/tuning.md's table)
 	$(BIN)/python benchmarks/studies.py --write docs/tuning.md

@@ -36,6 +36,8 @@ pruner:
   name: median  # median | none
   startup_trials: 3  # completed trials before any pruning
   warmup_episodes: 10  # no pruning before this episode
+  max_cpu_per_episode: null  # CPU-s per agent-episode (mean so far) above which a trial is pruned
+  checks_every: 10  # episodes between two checks of that cap
 reevaluate:
   top: 3  # the best trials are re-run on fresh seeds; the best of them is exported
   seed: 1000  # fresh seeds seed .. seed + population - 1, disjoint from the tuning seeds
@@ -80,6 +82,8 @@ hydra:
         report_every=10            the pruner sees the score every so many episodes
         sampler.startup_trials=5   random trials before TPE; sampler.seed=null (int: repeatable)
         pruner.name=median|none    pruner.startup_trials=3, pruner.warmup_episodes=10
+        pruner.max_cpu_per_episode=null   a trial costing more CPU-s per agent-episode is pruned
+                                   (checked every pruner.checks_every=10 episodes)
         reevaluate.top=3           the best trials rerun on fresh seeds (reevaluate.seed,
                                    reevaluate.population); the best of them is exported
         baseline=true              the first trial runs the agent's defaults (the yardstick)

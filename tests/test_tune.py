@@ -18,10 +18,12 @@ import yaml
 from hydra import compose, initialize_config_module
 from omegaconf import OmegaConf
 from optuna.trial import TrialState
+from pandas.testing import assert_frame_equal
 
 import nfac.cli.tune  # noqa: F401  (registers conf/tune.yaml's root schema)
 from nfac.cli.train import compose_train
 from nfac.config import ConfigError
+from nfac.engine.population import TIMES
 from nfac.tune import (
     VOID,
     TuneError,
@@ -34,6 +36,7 @@ from nfac.tune import (
     tune_config,
     with_agent,
 )
+from nfac.tune.objective import cpu_per_episode, evaluate
 from nfac.tune.space import SpaceError, load_space, parse_space
 
 TUNE = [sys.executable, "-c", "from nfac.cli.tune import main; main()"]
@@ -635,3 +638,36 @@ def test_cfg_job_shows_the_settings_that_train(tmp_path):
     assert shown["agent"]["decision_each"] == 3 == want.agent.decision_each  # the file's
     assert shown["agent"]["gamma"] == 0.9  # the command line still wins
     assert not list(tmp_path.glob("outputs"))  # nothing run, nothing written
+
+
+def test_a_trial_over_the_cpu_cap_is_pruned_where_checked_and_the_checks_change_nothing(tmp_path):
+    cfg = config(tmp_path, "trials=2", "pruner.max_cpu_per_episode=1e-9", "pruner.checks_every=1")
+    study = open_study(cfg)
+    study.enqueue_trial(GOOD)
+    tune(cfg)
+    for trial in study.trials:  # every trial costs more than a nanosecond per agent-episode
+        assert trial.state == TrialState.PRUNED, trial
+        assert trial.intermediate_values.keys() == {1}  # stopped at the first check
+        assert (
+            "CPU-s per agent-episode at episode 1, over the cap 1e-09"
+            in trial.user_attrs["over_cap"]
+        )
+
+    train = with_agent(cfg.train, GOOD)  # checks at every episode: the same training and score
+    checked, seen = evaluate(
+        train, cfg.seeds, cfg.milestones, check=lambda e, df: None, check_every=1
+    )
+    plain, df = evaluate(train, cfg.seeds, cfg.milestones)
+    assert checked == plain
+    assert_frame_equal(seen.drop(columns=list(TIMES)), df.drop(columns=list(TIMES)))
+
+
+def test_cpu_per_episode_is_the_latest_process_cpu_over_the_agent_episodes():
+    df = pd.DataFrame({"cpu_time": [0.5, 0.5, 1.0, 1.2]})  # 2 agents x 2 episodes, one process
+    assert cpu_per_episode(df) == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize("override", ["pruner.max_cpu_per_episode=0", "pruner.checks_every=0"])
+def test_a_bad_cpu_cap_is_refused(tmp_path, override):
+    with pytest.raises(TuneError, match=override.split("=")[0]):
+        config(tmp_path, override).validate()

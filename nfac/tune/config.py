@@ -34,6 +34,11 @@ class PrunerConfig:
     name: str = "median"  # median | none
     startup_trials: int = 3  # completed trials before any pruning
     warmup_episodes: int = 10  # no pruning before this episode
+    # CPU-seconds per agent-episode (the trial's mean so far) above which a trial is pruned, checked
+    # every checks_every episodes from the first: a setting whose campaign nobody could afford is
+    # not worth finishing (docs/tuning.md). None: no cap
+    max_cpu_per_episode: float | None = None
+    checks_every: int = 10
 
 
 @dataclass
@@ -85,6 +90,12 @@ class TuneConfig:
             ("pruner.warmup_episodes", self.pruner.warmup_episodes),
         ):
             require(value >= 0, name, value, ">= 0", TuneError)
+        cap = self.pruner.max_cpu_per_episode
+        if cap is not None:
+            rule = "> 0 CPU-seconds, or null"
+            require(cap > 0, "pruner.max_cpu_per_episode", cap, rule, TuneError)
+        every = self.pruner.checks_every
+        require(every >= 1, "pruner.checks_every", every, "an integer >= 1", TuneError)
         pruner = self.pruner.name
         require(pruner in ("median", "none"), "pruner.name", pruner, "median or none", TuneError)
         r = self.reevaluate

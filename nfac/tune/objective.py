@@ -81,17 +81,33 @@ def evaluate(
     seeds: Sequence[int],
     milestones: Sequence[int] | None = None,
     report: Callable[[float, int, pd.DataFrame], None] | None = None,
+    check: Callable[[int, pd.DataFrame], None] | None = None,
+    check_every: int = 0,
 ) -> tuple[float, pd.DataFrame]:
     """Train ``seeds`` as one population and score it; ``report(score, episode, frame)`` is called
-    at each milestone (it may raise ``optuna.TrialPruned`` to stop). SB3's models train to the
-    end at once: their only milestone is the last."""
+    at each milestone (it may raise ``optuna.TrialPruned`` to stop), and ``check(episode, frame)``
+    every ``check_every`` episodes between them (it may raise too). SB3's models train to the end
+    at once: their only milestone is the last."""
     run = make_run(train, seeds=list(seeds))
     value, df = float("nan"), None
+    milestones = list(milestones or [train.episodes])
     if train.agent.name in SB3_AGENTS:
-        milestones = [train.episodes]
-    for m in milestones or [train.episodes]:
+        milestones, check = [train.episodes], None
+    stops = set(milestones)
+    if check is not None and check_every > 0:
+        stops |= set(range(check_every, train.episodes, check_every))
+    for m in sorted(stops):
         df = run.run(until=m)
-        value = score(df, train.env.facts(), m, seeds)
-        if report is not None:
-            report(value, m, df)
+        if check is not None:
+            check(m, df)
+        if m in milestones:
+            value = score(df, train.env.facts(), m, seeds)
+            if report is not None:
+                report(value, m, df)
     return value, df
+
+
+def cpu_per_episode(df: pd.DataFrame) -> float:
+    """CPU-seconds per agent-episode so far: ``cpu_time`` is the population's process CPU when
+    each episode ended, so its latest value over the agent-episodes recorded."""
+    return float(df["cpu_time"].max()) / len(df) if len(df) else 0.0

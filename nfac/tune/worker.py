@@ -18,7 +18,7 @@ from optuna.trial import TrialState
 from nfac.engine.threads import limit_threads
 from nfac.progress import PolledBar
 from nfac.tune.config import TuneConfig
-from nfac.tune.objective import evaluate, outcome, with_agent
+from nfac.tune.objective import cpu_per_episode, evaluate, outcome, score, with_agent
 from nfac.tune.study import FINISHED, counted, machine, open_storage, open_study, void
 
 log = logging.getLogger("nfac.tune")
@@ -26,17 +26,31 @@ log = logging.getLogger("nfac.tune")
 
 def objective(cfg: TuneConfig, trial: optuna.Trial) -> float:
     """A trial's score: its sampled settings trained on the tuning seeds, reported at each
-    milestone (the pruner may stop it there)."""
+    milestone (the pruner may stop it there), and stopped wherever it costs more CPU per
+    agent-episode than the study's cap (``pruner.max_cpu_per_episode``)."""
     train = with_agent(cfg.train, cfg.space.suggest(trial))
+    facts, cap = cfg.train.env.facts(), cfg.pruner.max_cpu_per_episode
 
     def report(value: float, episode: int, df: pd.DataFrame) -> None:
-        for key, item in outcome(df, cfg.train.env.facts(), cfg.seeds).items():
+        for key, item in outcome(df, facts, cfg.seeds).items():
             trial.set_user_attr(key, item)
         trial.report(value, episode)
         if episode < cfg.train.episodes and trial.should_prune():
             raise optuna.TrialPruned(f"score {value:g} at episode {episode}")
 
-    return evaluate(train, cfg.seeds, cfg.milestones, report)[0]
+    def check(episode: int, df: pd.DataFrame) -> None:
+        rate = cpu_per_episode(df)
+        if cap is None or rate <= cap or episode >= cfg.train.episodes:
+            return
+        for key, item in outcome(df, facts, cfg.seeds).items():
+            trial.set_user_attr(key, item)
+        reason = f"{rate:.3g} CPU-s per agent-episode at episode {episode}, over the cap {cap:g}"
+        trial.set_user_attr("over_cap", reason)
+        trial.report(score(df, facts, episode, cfg.seeds), episode)  # TPE ranks it by its depth
+        raise optuna.TrialPruned(reason)
+
+    every = cfg.pruner.checks_every if cap is not None else 0
+    return evaluate(train, cfg.seeds, cfg.milestones, report, check, every)[0]
 
 
 def run_worker(cfg: TuneConfig, worker: int = 0, deadline: float | None = None) -> int:
