@@ -4,6 +4,7 @@ threads; runs pickle without compiled objects and resume; the torch path stays a
 
 import itertools
 import pickle
+from fractions import Fraction
 
 import numpy as np
 import pandas as pd
@@ -47,7 +48,7 @@ def fit_to_end(f, theta):
 
 
 # the kernel's two layouts, each forced on every dataset: samples in the SIMD lanes, or hidden
-# units (``_epoch_lanes``, which the default picks for short datasets of wide networks only)
+# units (``_epoch_units``, which the default picks for short datasets of wide networks only)
 LAYOUTS = {"samples": (0, 16), "units": (10**6, 0)}
 
 
@@ -239,3 +240,121 @@ def test_the_kernels_log_is_within_two_ulp_over_the_tanh_errors_range():
     ref = np.log(v)
     assert out[-5] == 0.0  # log(1) exactly
     assert np.all(np.abs(out - ref) <= 2 * np.spacing(np.abs(ref)))
+
+
+def _fma(a: float, b: float, c: float) -> float:
+    """a * b + c rounded once, in exact rational arithmetic (float() rounds to nearest)."""
+    return float(Fraction(a) * Fraction(b) + Fraction(c))
+
+
+def _ordered_sum(a, n, b=None, pairs=True):
+    """The order ``nfac.engine.compiled._sum16`` and ``_dot16`` document, one term at a time:
+    16 partial sums of the terms t mod 16 up to the last multiple of 16, combined lane by lane
+    ((c[k] + c[4 + k]) + (c[8 + k] + c[12 + k]), or in a chain) and across lanes ((v0 + v2) + (v1
+    + v3)); then 4 partial sums of the terms t mod 4 from that sum; then the rest in order."""
+    term = (lambda t, acc: _fma(a[t], b[t], acc)) if b is not None else (lambda t, acc: acc + a[t])
+    m, s = n - n % 16, 0.0
+    if m:
+        c = [0.0] * 16
+        for t in range(m):
+            c[t % 16] = term(t, c[t % 16])
+        if pairs:
+            v = [(c[k] + c[4 + k]) + (c[8 + k] + c[12 + k]) for k in range(4)]
+        else:
+            v = [((c[k] + c[4 + k]) + c[8 + k]) + c[12 + k] for k in range(4)]
+        s = (v[0] + v[2]) + (v[1] + v[3])
+    m4 = n - n % 4
+    if m4 > m:
+        e = [s, 0.0, 0.0, 0.0]
+        for t in range(m, m4):
+            e[t % 4] = term(t, e[t % 4])
+        s, m = (e[0] + e[2]) + (e[1] + e[3]), m4
+    for t in range(m, n):
+        s = term(t, s)
+    return s
+
+
+@needs_numba
+def test_the_fits_sum_in_the_order_they_document():
+    """The fits' sums run in an order written out in the kernel, not one LLVM picks: bit for bit
+    that of an independent model of it, at every length (sums of mixed signs and magnitudes,
+    where another order differs in the last bits)."""
+    from nfac.engine.compiled import _dot16, _sum16
+
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=80) * 10.0 ** rng.integers(-3, 4, size=80)
+    b = rng.normal(size=80)
+    for n in range(71):
+        assert _sum16(a, 0, n) == _ordered_sum(a, n), n
+        assert _sum16(a, 0, n, False) == _ordered_sum(a, n, pairs=False), n
+        assert _dot16(a, b, n) == _ordered_sum(a, n, b), n
+    assert _ordered_sum(a, 40) != sum(a[:40])  # (the order matters on these numbers)
+
+
+@needs_numba
+@pytest.mark.parametrize("opts", [0, kernel.SQUASH, kernel.LECUN, kernel.SQUASH | kernel.LECUN])
+def test_the_fits_forward_pass_is_the_scalar_passes_bit_for_bit(opts):
+    """The fits' forward pass (``forward_agents``, 4 lanes at a time) gives what the scalar
+    ``_forward`` (CACLA's, and the previous kernel's) gives, bit for bit, on any number of
+    samples: 1 when acting, datasets of any length, 4 inputs or others."""
+    from nfac.engine.compiled import _forward, forward_agents
+
+    rng = np.random.default_rng(1)
+    for ni, nh, n in [(4, 5, 1), (4, 20, 13), (6, 5, 8), (4, 25, 37), (3, 7, 100), (4, 5, 2)]:
+        d = ni * nh + 2 * nh + 1
+        theta = rng.uniform(-2, 2, size=(3, d))
+        x = rng.normal(size=(2, n, ni)) * 3
+        out = np.zeros((2, n, 1))
+        forward_agents(np.array([2, 0]), x, np.array([n, n]), theta, out, ni, nh, opts)
+        for q, p in enumerate([2, 0]):
+            want = _forward(np.ascontiguousarray(x[q].T), n, theta[p], ni, nh, opts,
+                            np.zeros((3 * nh + 4) * n))[1]  # fmt: skip
+            np.testing.assert_array_equal(out[q, :, 0], want)
+
+
+_CACHED_FITS = """
+import hashlib, sys
+import numpy as np
+from nfac.engine import compiled as c
+rng = np.random.default_rng(3)
+digest = hashlib.sha256()
+for ni, nh, n, opts, lanes in [(4, 20, 1, 28, 0), (4, 20, 30, 28, 44), (4, 5, 13, 29, 0),
+                               (6, 20, 60, 30, 0), (4, 25, 9, 14, 44), (6, 5, 8, 31, 0)]:
+    d = ni * nh + 2 * nh + 1
+    x, y = rng.normal(size=(1, n, ni)), rng.uniform(-1, 1, size=(1, n, 1))
+    theta, step = rng.uniform(-0.5, 0.5, size=(1, d)), np.full((1, d), 0.1)
+    prev, mse = np.zeros((1, d)), np.full(1, np.nan)
+    for e in range(1, 31):  # one epoch per call: every epoch's MSE
+        c.fit_agents(np.array([0]), x, y, np.ones((1, n, 1)), np.array([n]), np.array([n]),
+                     theta, step, prev, np.full(1, e - 1), mse, np.zeros(1, np.int64),
+                     np.zeros(1, bool), ni, nh, 1, opts, 1.0, 0.0, 0, e, lanes)
+        digest.update(mse.tobytes())
+    digest.update(theta.tobytes())
+print(digest.hexdigest(), c.fit_agents.stats.cache_hits.total())
+"""
+
+
+@needs_numba
+@pytest.mark.slow
+def test_a_fit_is_the_same_compiled_or_loaded_from_numbas_cache(tmp_path):
+    """The previous kernel's fits came out other in the last bits when ``fit_agents`` was loaded
+    from numba's cache than when compiled in the process (LLVM re-optimised the passes it had
+    linked in, reassociating sums). Compiled in one process, loaded from the cache in the next,
+    this kernel's fits are the same, epoch by epoch."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", _CACHED_FITS],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.split()  # fmt: skip
+        for _ in range(2)
+    ]
+    assert runs[0][1] == "0" and runs[1][1] != "0"  # compiled, then loaded from the cache
+    assert runs[0][0] == runs[1][0]

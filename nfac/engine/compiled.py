@@ -1,8 +1,22 @@
 """Everything the fit kernel (``nfac.engine.kernel``) compiles with numba, in this one module:
-the sigmoid, the forward pass, one epoch of a fit in each of the two layouts (samples in the SIMD
-lanes, ``_epoch_one``; hidden units in them, ``_epoch_lanes``), the Rprop step, and the whole fits
-that call them (``fit_agents``, ``forward_agents``). ``nfac.engine.kernel`` says what holds
+the whole fits (``fit_agents``) in two layouts (samples in the SIMD lanes, ``_epoch_samples``;
+hidden units in them, ``_epoch_units``), the networks' outputs (``forward_agents``, the fits' own
+forward pass) and CACLA's decisions (``cacla_steps``). ``nfac.engine.kernel`` says what holds
 numerically.
+
+The fits' arithmetic is written out, every rounding of it: 4 float64 lanes at a time (``Vec4``
+and its ``v_`` operations, LLVM vector instructions), each multiply-add fused or not as written
+(``fma``), and compiled without numba's ``reassoc`` and ``contract`` flags, so that LLVM keeps
+every sum in the order written. That order is the one the previous kernel's sums had after LLVM
+vectorised them on AVX2 (4-wide vectors, loops interleaved 4 times with a 4-wide epilogue, twice
+without one for the 4-input backward; its compiled forms of the sigmoid and the log), found in
+its compiled code: the fits give the previous kernel's results bit for bit (checked on 5,000
+fits of every switch; benchmarks/RESULTS.md), and no longer depend on how LLVM compiles them,
+which they did: the previous kernel's fits came out different in the last bits when loaded from
+numba's cache than when compiled in the same process, and changed when their passes were
+inlined. ``cacla_steps`` still runs the previous scalar passes (``_forward``, ``_backward``,
+``_output_gradient``), compiled with ``reassoc`` as before; ``tests/test_kernel.py`` holds the
+fits' forward pass equal to ``_forward`` and their sigmoid and log to ``_sigmoid`` and ``_log``.
 
 One module, because numba's on-disk cache (``cache=True``) checks only the source file a
 function is defined in: a cached ``fit_agents`` in another file would go on running the old
@@ -17,7 +31,10 @@ import numpy as np
 
 try:  # the torch path serves machines where numba is missing or cannot compile
     import numba
-    from numba import njit
+    from llvmlite import ir
+    from numba import njit, types
+    from numba.core import cgutils
+    from numba.extending import intrinsic, models, register_model
 except ImportError:  # pragma: no cover - exercised only without numba
     numba = None
 
@@ -35,19 +52,23 @@ LG1, LG2, LG3 = 6.666666666666735130e-01, 3.999999999940941908e-01, 2.8571428743
 LG4, LG5 = 2.222219843214978396e-01, 1.818357216161805012e-01
 LG6, LG7 = 1.531383769920937332e-01, 1.479819860511658591e-01
 LN2_HI, LN2_LO, SQRT2 = 6.93147180369123816490e-01, 1.90821492927058770002e-10, math.sqrt(2.0)
+LN2 = C1 + C2  # = LN2_HI + LN2_LO = ln 2 rounded: compiled, both split constants were folded to it
+TWO52, TWO52_BITS = 2.0**52, 0x4330000000000000  # 2^52 and its bits: small integers as floats
 TANH_ERROR_LIMIT = 0.9999999  # FANN's tanh error function saturates beyond
-# float64 lanes of the vectors numba emits (256-bit, even on AVX-512 CPUs, which LLVM tunes for
-# 256): the unit layout pads hidden units to a multiple of it (to 8: 1.1x slower at 20 units)
+# float64 lanes of a vector: the unit layout pads hidden units to a multiple of it; the
+# sample-major layout pads its rows to two (its loops take two vectors at a time)
 VECTOR = 4
 # option bits of a fit
 SQUASH, LECUN, CLIPPED, TANH_ERROR, FANN_RULE = 1, 2, 4, 8, 16
 
 _FLAGS = {"reassoc", "contract", "nsz"}  # no nnan/ninf: divergence must stay visible
+_ORDER = {"nsz"}  # the fits': no reassociation, no contraction; ``fma`` where they fused
 
 AVAILABLE = numba is not None
 
 
 if AVAILABLE:
+    # ---- CACLA's passes (and, as the fits' references, the previous kernel's): LLVM's order --
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _sigmoid(v, k, bits, out, h):
@@ -183,27 +204,10 @@ if AVAILABLE:
         return sq
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def _epoch_one(xt, yt, wt, n, size, theta, grad, ni, nh, no, opts, mse_scale, w):
-        """One epoch's MSE (at ``theta``) and gradient (into ``grad``) of one agent whose ``n``
-        samples are laid out by feature: inputs ``xt [ni, T]``, targets ``yt [no, T]`` (one
-        output), sample weights ``wt [T]``. Every loop runs over the samples, contiguous, so it
-        vectorises. ``w`` is scratch: ``s [nh, T]``, then rows for z, the outputs, their
-        gradient, the exp's 2^k bits and dL/dz."""
-        squash, clipped, tanh_error = opts & SQUASH, opts & CLIPPED, opts & TANH_ERROR
-        s, out, g, gz = _forward(xt, n, theta, ni, nh, opts, w)
-        free = w[nh * (w.shape[0] // (3 * nh + 4)) :]  # the forward pass is done with z
-        sq = _output_gradient(
-            yt[0], out, wt, g, n, squash, clipped, tanh_error, free[:n], free[n : 2 * n]
-        )
-        _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts)
-        return sq / size * mse_scale
-
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def _backward(xt, n, s, g, gz, theta, grad, ni, nh, opts):
         """The gradient (into ``grad``) of a loss whose derivative w.r.t. the output's input is
         ``g [n]`` (the output's derivative included), from the activations ``s`` of
-        ``_forward`` on ``xt``; ``gz [n]`` is scratch. Loops over the samples, as
-        ``_epoch_one``'s."""
+        ``_forward`` on ``xt``; ``gz [n]`` is scratch. Loops over the samples."""
         clipped, lecun = opts & CLIPPED, opts & LECUN
         gain = math.sqrt(3.0) if lecun else 1.0
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
@@ -271,241 +275,6 @@ if AVAILABLE:
             grad[a + j] = acc
 
     @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def _epoch_lanes(xp, yt, wt, n, size, tp, gp, ni, nh, hp, opts, mse_scale, w, rows, pw):
-        """``_epoch_one`` for short datasets (``n`` under ``LANES_BELOW``), its loops running over
-        the hidden units instead of the samples: a loop over 30 samples is mostly set-up and
-        scalar remainder, one over ``hp`` units (``nh`` rounded up to a multiple of ``VECTOR``) is
-        whole vectors. Inputs stay sample-major (``xp [T, ni]``, the population's own rows); the
-        activations are ``s [n, hp]``. Parameters and gradient are padded rows, ``tp, gp [ni +
-        3, hp]``: W1's rows, b1, W2, then b2 alone (``fit_agents`` keeps the padding at 0, so a
-        padded unit adds exact zeros to the output; its gradient is never used). ``w [3, T hp]``,
-        ``rows [5, T]`` and ``pw [3, hp]`` are scratch. Per-unit gradient sums run over the
-        samples in order."""
-        squash, clipped = opts & SQUASH, opts & CLIPPED
-        tanh_error, lecun = opts & TANH_ERROR, opts & LECUN
-        gain = math.sqrt(3.0) if lecun else 1.0
-        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if lecun else 1.0
-        w1, b1, w2r = tp[:ni], tp[ni], tp[ni + 1]
-        gw1, gb1, gw2 = gp[:ni], gp[ni], gp[ni + 1]
-        w2, w2s, gzr = pw[0], pw[1], pw[2]
-        acc = 0.0
-        for j in range(hp):
-            w2[j] = w2r[j] * (2.0 * gain)
-            w2s[j] = w2[j] * slope
-            acc += w2r[j]
-        bias = tp[ni + 2, 0] - gain * acc
-        z, sg, kb = w[0], w[1], w[2]
-        out, g, row1, row2, row3 = rows[0], rows[1], rows[2], rows[3], rows[4, :n]
-        for t in range(n):
-            zr = z[t * hp : (t + 1) * hp]
-            if ni == 4:  # both worlds
-                x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
-                for j in range(hp):
-                    zr[j] = (
-                        b1[j] + x0 * w1[0, j] + x1 * w1[1, j] + x2 * w1[2, j] + x3 * w1[3, j]
-                    ) * slope  # slope 1 without LeCun units: exact
-            else:
-                for j in range(hp):
-                    zr[j] = b1[j]
-                for i in range(ni):
-                    xi = xp[t, i]
-                    for j in range(hp):
-                        zr[j] += xi * w1[i, j]
-                for j in range(hp):
-                    zr[j] *= slope
-        _sigmoid(z, kb.view(np.int64), kb, sg, n * hp)
-        for t in range(n):
-            sr = sg[t * hp : (t + 1) * hp]
-            o = 0.0
-            for j in range(hp):
-                o += sr[j] * w2[j]
-            out[t] = bias + o
-        if squash:
-            for t in range(n):
-                row1[t] = 2.0 * out[t]
-            _sigmoid(row1, row3.view(np.int64), row3, row2, n)
-            for t in range(n):
-                out[t] = 2.0 * row2[t] - 1.0
-        sq = _output_gradient(yt[0], out, wt, g, n, squash, clipped, tanh_error, z[:n], kb[:n])
-        gb2 = 0.0
-        for t in range(n):
-            gb2 += g[t]
-        lo, hi = ((1.0 - CLIP) / 2, (1.0 + CLIP) / 2) if clipped else (-np.inf, np.inf)
-        for j in range(hp):
-            gb1[j] = 0.0
-            gw2[j] = 0.0
-            for i in range(ni):
-                gw1[i, j] = 0.0
-        for t in range(n):
-            gt = g[t]
-            sr = sg[t * hp : (t + 1) * hp]
-            if ni == 4:
-                x0, x1, x2, x3 = xp[t, 0], xp[t, 1], xp[t, 2], xp[t, 3]
-                for j in range(hp):
-                    sv = sr[j]
-                    sc = min(max(sv, lo), hi)
-                    gz = gt * w2s[j] * (sc - sc * sc)
-                    gw2[j] += sv * gt
-                    gb1[j] += gz
-                    gw1[0, j] += x0 * gz
-                    gw1[1, j] += x1 * gz
-                    gw1[2, j] += x2 * gz
-                    gw1[3, j] += x3 * gz
-            else:  # dL/dz into a row first, then one loop over the units per input (an
-                # inner loop over the inputs would keep the units out of the SIMD lanes)
-                for j in range(hp):
-                    sv = sr[j]
-                    sc = min(max(sv, lo), hi)
-                    gz = gt * w2s[j] * (sc - sc * sc)
-                    gw2[j] += sv * gt
-                    gb1[j] += gz
-                    gzr[j] = gz
-                for i in range(ni):
-                    xi = xp[t, i]
-                    gwi = gw1[i]
-                    for j in range(hp):
-                        gwi[j] += xi * gzr[j]
-        for j in range(hp):
-            gw2[j] = gw2[j] * (2 * gain) - gb2 * gain  # h^T g
-        gp[ni + 2, 0] = gb2
-        return sq / size * mse_scale
-
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def _rprop(theta, grad, step, prev, fann):
-        """One Rprop step on every weight, written with selects (no branches) so it vectorises:
-        FANN's variant (``fann``) or iRprop-, exactly as ``nfac.engine.rprop`` states them."""
-        d = theta.shape[0]
-        if fann:
-            for m in range(d):
-                gm = grad[m]
-                changed = gm * prev[m] < 0
-                st = max(step[m], FANN_STEP_FLOOR)
-                st = max(st * ETA_MINUS, STEP_MIN) if changed else min(st * FANN_ETA_PLUS, STEP_MAX)
-                gm = 0.0 if changed else gm
-                step[m] = st
-                w = theta[m] - st if gm > 0 else theta[m] + st
-                theta[m] = min(max(w, -FANN_WEIGHT_LIMIT), FANN_WEIGHT_LIMIT)
-                prev[m] = gm
-        else:
-            for m in range(d):
-                gm = grad[m]
-                agreement = gm * prev[m]
-                st = step[m]
-                grown = min(st * ETA_PLUS, STEP_MAX)
-                shrunk = max(st * ETA_MINUS, STEP_MIN)
-                st = grown if agreement > 0 else (shrunk if agreement < 0 else st)
-                gm = 0.0 if agreement < 0 else gm
-                step[m] = st
-                w = theta[m]
-                theta[m] = w - st if gm > 0 else (w + st if gm < 0 else w)
-                prev[m] = gm
-
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def _pad(flat, padded, ni, nh, hp, into):
-        """A parameter vector (W1 [ni, nh], b1, W2, b2) to rows of ``hp`` (``into``), or back;
-        the padding is left as it is (``fit_agents`` zeroes it)."""
-        for r in range(ni + 2):
-            for j in range(nh):
-                if into:
-                    padded[r * hp + j] = flat[r * nh + j]
-                else:
-                    flat[r * nh + j] = padded[r * hp + j]
-        if into:
-            padded[(ni + 2) * hp] = flat[(ni + 2) * nh]
-        else:
-            flat[(ni + 2) * nh] = padded[(ni + 2) * hp]
-
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def fit_agents(
-        idx, x, y, mask, length, size, theta, step, prev, epochs, mse, calm, diverged,
-        ni, nh, no, opts, mse_scale, tolerance, min_epochs_below, epoch_cap, lanes_below,
-    ):  # fmt: skip
-        """Fit agents ``idx`` to the end (rows of the population's arrays, in place): every
-        epoch until the MSE changes by less than ``tolerance`` twice, falls below it (from
-        epoch ``min_epochs_below``), turns non-finite, or ``epoch_cap`` is reached. Datasets
-        shorter than ``lanes_below`` samples fit with ``_epoch_lanes`` (one output only)."""
-        d = theta.shape[1]
-        cap = x.shape[1]
-        w = np.zeros((3 * nh + 4) * cap)
-        hp = -(-nh // VECTOR) * VECTOR
-        short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
-        wl, rows, pw = np.zeros((3, short * hp)), np.zeros((5, short)), np.zeros((3, hp))
-        dp = (ni + 3) * hp  # padded parameter rows
-        tp, sp, vp, gp = np.zeros(dp), np.zeros(dp), np.zeros(dp), np.zeros(dp)
-        xt, yt, wt = np.zeros((ni, cap)), np.zeros((no, cap)), np.zeros(cap)
-        grad = np.zeros(d)
-        fann = (opts & FANN_RULE) != 0
-        for q in range(idx.shape[0]):
-            p = idx[q]
-            n = length[p]
-            for t in range(n):
-                for i in range(ni):
-                    xt[i, t] = x[p, t, i]
-                for o in range(no):
-                    yt[o, t] = y[p, t, o]
-                wt[t] = mask[p, t, 0]
-            th, st, pv = theta[p], step[p], prev[p]
-            last = mse[p]
-            n_calm = calm[p]
-            e = epochs[p]
-            bad = False
-            lanes = n <= short
-            if lanes:  # the fit runs on padded copies: no per-epoch re-layout
-                _pad(th, tp, ni, nh, hp, True)
-                _pad(st, sp, ni, nh, hp, True)
-                _pad(pv, vp, ni, nh, hp, True)
-            t2, g2 = tp.reshape((ni + 3, hp)), gp.reshape((ni + 3, hp))
-            while True:
-                if lanes:
-                    err = _epoch_lanes(
-                        x[p], yt, wt, n, size[p], t2, g2, ni, nh, hp, opts, mse_scale, wl, rows, pw
-                    )
-                    _rprop(tp, gp, sp, vp, fann)  # the padding moves too: put back to 0
-                    for r in range(ni + 3):
-                        for j in range(nh if r < ni + 2 else 1, hp):
-                            tp[r * hp + j] = 0.0
-                else:
-                    err = _epoch_one(
-                        xt, yt, wt, n, size[p], th, grad, ni, nh, no, opts, mse_scale, w
-                    )
-                    _rprop(th, grad, st, pv, fann)
-                e += 1
-                settled = abs(err - last) < tolerance  # False at the first epoch (NaN)
-                n_calm = n_calm + 1 if settled else 0
-                last = err
-                if not math.isfinite(err):
-                    bad = True
-                    break
-                if n_calm >= 2 or (err < tolerance and e >= min_epochs_below) or e >= epoch_cap:
-                    break
-            if lanes:
-                _pad(th, tp, ni, nh, hp, False)
-                _pad(st, sp, ni, nh, hp, False)
-                _pad(pv, vp, ni, nh, hp, False)
-            if not bad:
-                for m in range(d):
-                    if not math.isfinite(th[m]):
-                        bad = True
-                        break
-            epochs[p], mse[p], calm[p], diverged[p] = e, last, n_calm, bad
-
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
-    def forward_agents(idx, x, length, theta, out, ni, nh, opts):
-        """Outputs ``out[q, t, 0]`` of agent ``idx[q]``'s network on its inputs ``x[q, t]``,
-        ``t < length[q]``: the fits' own forward pass."""
-        cap = x.shape[1]
-        w = np.zeros((3 * nh + 4) * cap)
-        xt = np.zeros((ni, cap))
-        for q in range(idx.shape[0]):
-            n = length[q]
-            for t in range(n):
-                for i in range(ni):
-                    xt[i, t] = x[q, t, i]
-            y = _forward(xt, n, theta[idx[q]], ni, nh, opts, w)[1]
-            for t in range(n):
-                out[q, t, 0] = y[t]
-
-    @njit(cache=True, fastmath=_FLAGS, nogil=True, error_model="numpy")
     def cacla_steps(
         idx, s, s2, a, r, discount, absorbing, critic, actor, variance, delta, finite,
         ni, nc, na, opts_c, opts_a, alpha_c, alpha_a, beta, cacla_var,
@@ -554,3 +323,754 @@ if AVAILABLE:
             for m in range(actor.shape[1]):
                 ok = ok and math.isfinite(actor[p, m])
             finite[q] = ok
+
+    # ---- 4-lane vectors for the fits ------------------------------------------------------------
+
+    @intrinsic
+    def fma(typingctx, a, b, c):
+        """a * b + c, rounded once (the FMA instruction, or libm's fma without one)."""
+
+        def codegen(context, builder, signature, args):
+            return builder.fma(*args)
+
+        return types.float64(types.float64, types.float64, types.float64), codegen
+
+    class _Vec4(types.Type):
+        """4 float64 lanes, an LLVM <4 x double>, operated on by the ``v_`` intrinsics."""
+
+        def __init__(self):
+            super().__init__(name="Vec4")
+
+    VEC4 = _Vec4()
+    _V4, _I4 = ir.VectorType(ir.DoubleType(), 4), ir.VectorType(ir.IntType(64), 4)
+    _LANE = [ir.Constant(ir.IntType(32), k) for k in range(4)]
+
+    @register_model(_Vec4)
+    class _Vec4Model(models.PrimitiveModel):
+        def __init__(self, dmm, fe_type):
+            super().__init__(dmm, fe_type, _V4)
+
+    def _splat(value, vty=_V4):
+        return ir.Constant(vty, [value] * 4)
+
+    def _vector_op(name, arity, build):
+        """The intrinsic ``name`` on ``arity`` Vec4s, its IR ``build(builder, *args)``."""
+
+        def codegen(context, builder, signature, args):
+            return build(builder, *args)
+
+        result = VEC4(*[VEC4] * arity), codegen
+        typer = {  # (numba reads an intrinsic's parameters: no *args)
+            1: lambda typingctx, a: result,
+            2: lambda typingctx, a, b: result,
+            3: lambda typingctx, a, b, c: result,
+            4: lambda typingctx, a, b, c, d: result,
+        }[arity]
+        typer.__name__ = typer.__qualname__ = name
+        return intrinsic(typer)
+
+    def _call(builder, fn, *args):
+        fnty = ir.FunctionType(_V4, [_V4] * len(args))
+        return builder.call(cgutils.get_or_insert_function(builder.module, fnty, fn), args)
+
+    def _select(predicate):
+        return lambda b, p, q, x, y: b.select(b.fcmp_ordered(predicate, p, q), x, y)
+
+    def _pow2(b, n):  # 2^n, n integral in [-1022, 1023]: the bits of 2^52 + 1023 + n, shifted
+        bits = b.bitcast(b.fadd(n, _splat(TWO52 + 1023.0)), _I4)
+        return b.bitcast(b.shl(bits, _splat(52, _I4)), _V4)
+
+    def _exponent(b, v):  # a positive normal's exponent, as a float (2^52 + k - 2^52 - 1023)
+        k = b.and_(b.lshr(b.bitcast(v, _I4), _splat(52, _I4)), _splat(0x7FF, _I4))
+        k = b.bitcast(b.or_(k, _splat(TWO52_BITS, _I4)), _V4)
+        return b.fsub(b.fsub(k, _splat(TWO52)), _splat(1023.0))
+
+    def _mantissa(b, v):  # in [1, 2)
+        m = b.and_(b.bitcast(v, _I4), _splat(0x000FFFFFFFFFFFFF, _I4))
+        return b.bitcast(b.or_(m, _splat(0x3FF0000000000000, _I4)), _V4)
+
+    v_add = _vector_op("v_add", 2, lambda b, x, y: b.fadd(x, y))
+    v_sub = _vector_op("v_sub", 2, lambda b, x, y: b.fsub(x, y))
+    v_mul = _vector_op("v_mul", 2, lambda b, x, y: b.fmul(x, y))
+    v_div = _vector_op("v_div", 2, lambda b, x, y: b.fdiv(x, y))
+    v_neg = _vector_op("v_neg", 1, lambda b, x: b.fneg(x))
+    v_fma = _vector_op("v_fma", 3, lambda b, x, y, z: _call(b, "llvm.fma.v4f64", x, y, z))
+    v_floor = _vector_op("v_floor", 1, lambda b, x: _call(b, "llvm.floor.v4f64", x))
+    v_abs = _vector_op("v_abs", 1, lambda b, x: _call(b, "llvm.fabs.v4f64", x))
+    v_if_gt = _vector_op("v_if_gt", 4, _select(">"))  # p > q ? x : y, lane by lane (no: NaN)
+    v_if_lt = _vector_op("v_if_lt", 4, _select("<"))
+    v_if_eq = _vector_op("v_if_eq", 4, _select("=="))
+    v_pow2 = _vector_op("v_pow2", 1, _pow2)  # (without the int conversions AVX2 lacks)
+    v_exponent = _vector_op("v_exponent", 1, _exponent)
+    v_mantissa = _vector_op("v_mantissa", 1, _mantissa)
+
+    def _broadcast(builder, x):
+        one = builder.insert_element(ir.Constant(_V4, None), x, _LANE[0])
+        zeros = ir.Constant(ir.VectorType(ir.IntType(32), 4), [0] * 4)
+        return builder.shuffle_vector(one, ir.Constant(_V4, None), zeros)
+
+    @intrinsic
+    def v_splat(typingctx, x):
+        """(x, x, x, x)"""
+
+        def codegen(context, builder, signature, args):
+            return _broadcast(builder, args[0])
+
+        return VEC4(types.float64), codegen
+
+    @intrinsic
+    def v_zero(typingctx):
+        def codegen(context, builder, signature, args):
+            return _splat(0.0)
+
+        return VEC4(), codegen
+
+    @intrinsic
+    def v_first(typingctx, x):
+        """(x, 0, 0, 0): a 4-wide epilogue's partial sums, started from the main loop's sum."""
+
+        def codegen(context, builder, signature, args):
+            return builder.insert_element(_splat(0.0), args[0], _LANE[0])
+
+        return VEC4(types.float64), codegen
+
+    @intrinsic
+    def v_sum(typingctx, x):
+        """(x0 + x2) + (x1 + x3): how the vectorised loops summed their lanes at the end."""
+
+        def codegen(context, builder, signature, args):
+            lane = [builder.extract_element(args[0], k) for k in _LANE]
+            return builder.fadd(builder.fadd(lane[0], lane[2]), builder.fadd(lane[1], lane[3]))
+
+        return types.float64(VEC4), codegen
+
+    def _address(context, builder, arrty, arr, indices):
+        """The address of ``arr[indices]`` (1-d or 2-d, C-contiguous; no bounds or wraparound
+        checks: the fits index only what they allocated)."""
+        array = context.make_array(arrty)(context, builder, arr)
+        at = indices[-1]
+        if len(indices) == 2:
+            width = cgutils.unpack_tuple(builder, array.shape, 2)[1]
+            at = builder.add(builder.mul(indices[0], width), at)
+        return builder.gep(array.data, [at])
+
+    def _lanes(context, builder, arrty, arr, indices):
+        return builder.bitcast(_address(context, builder, arrty, arr, indices), _V4.as_pointer())
+
+    @intrinsic
+    def v_load(typingctx, a, i):
+        """a[i:i + 4]"""
+
+        def codegen(context, builder, signature, args):
+            return builder.load(
+                _lanes(context, builder, signature.args[0], args[0], args[1:]), align=8
+            )
+
+        return VEC4(a, i), codegen
+
+    @intrinsic
+    def v_load2(typingctx, a, r, i):
+        """a[r, i:i + 4]"""
+
+        def codegen(context, builder, signature, args):
+            return builder.load(
+                _lanes(context, builder, signature.args[0], args[0], args[1:]), align=8
+            )
+
+        return VEC4(a, r, i), codegen
+
+    @intrinsic
+    def v_store(typingctx, a, i, x):
+        """a[i:i + 4] = x"""
+
+        def codegen(context, builder, signature, args):
+            ptr = _lanes(context, builder, signature.args[0], args[0], args[1:2])
+            builder.store(args[2], ptr, align=8)
+            return context.get_dummy_value()
+
+        return types.none(a, i, VEC4), codegen
+
+    @intrinsic
+    def v_store2(typingctx, a, r, i, x):
+        """a[r, i:i + 4] = x"""
+
+        def codegen(context, builder, signature, args):
+            ptr = _lanes(context, builder, signature.args[0], args[0], args[1:3])
+            builder.store(args[3], ptr, align=8)
+            return context.get_dummy_value()
+
+        return types.none(a, r, i, VEC4), codegen
+
+    @intrinsic
+    def v_bcast(typingctx, a, i):
+        """(a[i], a[i], a[i], a[i])"""
+
+        def codegen(context, builder, signature, args):
+            ptr = _address(context, builder, signature.args[0], args[0], args[1:])
+            return _broadcast(builder, builder.load(ptr, align=8))
+
+        return VEC4(a, i), codegen
+
+    # ---- the fits --------------------------------------------------------------------------------
+    # Compiled without numba's reference counting (``_nrt``): these take views only, and a view's
+    # reference count costs as much as a short loop. Small helpers are inlined by numba, so that
+    # their loops sit in the fit's own (the larger ones LLVM inlines as it sees fit).
+    _OPS = dict(fastmath=_ORDER, nogil=True, error_model="numpy", _nrt=False, inline="always")
+    _PASS = dict(fastmath=_ORDER, nogil=True, error_model="numpy", _nrt=False)
+
+    @njit(**_OPS)
+    def _vmax(x, c):
+        """max(x, c) lane by lane, as Python's: c where c > x, else x (NaN stays)"""
+        return v_if_gt(c, x, c, x)
+
+    @njit(**_OPS)
+    def _vmin(x, c):
+        return v_if_lt(c, x, c, x)
+
+    @njit(**_PASS)
+    def _sig(v):
+        """1 / (1 + exp(-v)) as ``_sigmoid`` computes it. Its compiled form, written out: the
+        reduction's two ln2 terms folded into one, the polynomials' multiply-adds fused (and 2^n
+        made from n's bits without the int conversions AVX2 lacks: the same numbers)."""
+        x = v_neg(v)
+        xc = _vmin(_vmax(x, v_splat(-EXP_LIMIT)), v_splat(EXP_LIMIT))
+        n = v_floor(v_fma(xc, v_splat(LOG2E), v_splat(0.5)))
+        r = v_fma(v_neg(n), v_splat(LN2), xc)
+        rr = v_mul(r, r)
+        rp = v_mul(r, v_fma(v_fma(rr, v_splat(P0), v_splat(P1)), rr, v_splat(P2)))
+        q = v_fma(v_fma(v_fma(rr, v_splat(Q0), v_splat(Q1)), rr, v_splat(Q2)), rr, v_splat(Q3))
+        num = v_if_eq(x, x, v_add(q, rp), x)  # NaN stays NaN: divergence must show
+        den = v_sub(q, rp)
+        return v_div(den, v_fma(v_pow2(n), num, den))
+
+    @njit(**_PASS)
+    def _ln(v):
+        """log(v) for positive normal v, as ``_log`` computes it; compiled, ln2's two parts were
+        folded into one and its sums regrouped, as written here."""
+        e, m = v_exponent(v), v_mantissa(v)
+        e = v_if_gt(m, v_splat(SQRT2), v_add(e, v_splat(1.0)), e)
+        m = v_if_gt(m, v_splat(SQRT2), v_mul(m, v_splat(0.5)), m)
+        f = v_add(m, v_splat(-1.0))
+        s = v_div(f, v_add(m, v_splat(1.0)))
+        z = v_mul(s, s)
+        w = v_mul(z, z)
+        odd = v_fma(v_fma(v_fma(w, v_splat(LG7), v_splat(LG5)), w, v_splat(LG3)), w, v_splat(LG1))
+        even = v_fma(v_fma(w, v_splat(LG6), v_splat(LG4)), w, v_splat(LG2))
+        half = v_mul(v_mul(f, f), v_splat(0.5))
+        r = v_fma(odd, z, v_fma(even, w, half))
+        return v_fma(r, s, v_sub(v_fma(e, v_splat(LN2), f), half))
+
+    @njit(**_PASS)
+    def _tanh_error(d, half):
+        """FANN's tanh error function of the errors ``d`` (``half``: 0.5 for a tanh output, whose
+        error is halved, else 1), as ``_output_gradient`` computes it."""
+        dd = v_mul(d, half)
+        dc = _vmin(_vmax(dd, v_splat(-TANH_ERROR_LIMIT)), v_splat(TANH_ERROR_LIMIT))
+        lg = _ln(v_div(v_add(dc, v_splat(1.0)), v_sub(v_splat(1.0), dc)))
+        sat = v_if_gt(dd, v_zero(), v_splat(SATURATION), v_splat(-SATURATION))
+        return v_if_lt(v_abs(dd), v_splat(TANH_ERROR_LIMIT), lg, sat)
+
+    @njit(**_OPS)
+    def _sum16(a, i, n, pairs=True):
+        """sum_t a[i + t], t < n, in the order of the loop the kernel had (LLVM vectorised it so):
+        four 4-wide partial sums c0..c3 (lane k of c_q: the terms 16 m + 4 q + k) added (c0 + c1) +
+        (c2 + c3) (``pairs``; one loop had them in a chain, ((c0 + c1) + c2) + c3) and across lanes
+        (``v_sum``); then a 4-wide epilogue from that sum in lane 0; then the rest one by one."""
+        m = n - n % 16
+        s = 0.0
+        if m > 0:
+            c0 = c1 = c2 = c3 = v_zero()
+            for t in range(i, i + m, 16):
+                c0, c1 = v_add(v_load(a, t), c0), v_add(v_load(a, t + 4), c1)
+                c2, c3 = v_add(v_load(a, t + 8), c2), v_add(v_load(a, t + 12), c3)
+            c = (
+                v_add(v_add(c0, c1), v_add(c2, c3))
+                if pairs
+                else v_add(v_add(v_add(c0, c1), c2), c3)
+            )
+            s = v_sum(c)
+        m4 = n - n % 4
+        if m4 > m:
+            e = v_first(s)
+            for t in range(i + m, i + m4, 4):
+                e = v_add(v_load(a, t), e)
+            s = v_sum(e)
+            m = m4
+        for t in range(i + m, i + n):
+            s = s + a[t]
+        return s
+
+    @njit(**_OPS)
+    def _dot16_main(a, b, m):
+        """The 16-wide part of ``_dot16(a, 0, b, 0, n)``, m = n - n % 16 > 0."""
+        c0 = c1 = c2 = c3 = v_zero()
+        for t in range(0, m, 16):
+            c0 = v_fma(v_load(a, t), v_load(b, t), c0)
+            c1 = v_fma(v_load(a, t + 4), v_load(b, t + 4), c1)
+            c2 = v_fma(v_load(a, t + 8), v_load(b, t + 8), c2)
+            c3 = v_fma(v_load(a, t + 12), v_load(b, t + 12), c3)
+        return v_sum(v_add(v_add(c0, c1), v_add(c2, c3)))
+
+    @njit(**_OPS)
+    def _dot16(a, b, n):
+        """sum_t a[t] b[t], t < n, each term fused into its partial sum, in ``_sum16``'s order
+        (lanes combined in pairs)."""
+        m = n - n % 16
+        s = _dot16_main(a, b, m) if m > 0 else 0.0
+        m4 = n - n % 4
+        if m4 > m:
+            e = v_first(s)
+            for t in range(m, m4, 4):
+                e = v_fma(v_load(a, t), v_load(b, t), e)
+            s = v_sum(e)
+            m = m4
+        for t in range(m, n):
+            s = fma(a[t], b[t], s)
+        return s
+
+    @njit(**_OPS)
+    def _dz(ws, j, g, w2, lo, hi, t):
+        """dL/dz of hidden unit j at samples t..t + 3: (g w2) (s - s^2), s clipped to [lo, hi]
+        in the derivative, the latter fused."""
+        sc = _vmin(_vmax(v_load2(ws, j, t), lo), hi)
+        return v_mul(v_mul(v_load(g, t), w2), v_fma(v_neg(sc), sc, sc))
+
+    @njit(**_OPS)
+    def _hidden8(ws, j, g, w2, lo, hi, xt, z, n):
+        """Hidden unit j's gradient on 4 inputs without LeCun units: sum_t dz_t x_i[t] for each
+        input and sum_t dz_t, in the order of the fused loop the kernel had for them: two 4-wide
+        partial sums per sum (lane k of c_q: the terms 8 m + 4 q + k), added and summed across
+        lanes, no epilogue; then the rest one by one (its dz through the row ``z``)."""
+        m = n - n % 8
+        r0 = r1 = r2 = r3 = rb = 0.0
+        if m > 0:
+            a0 = a1 = a2 = a3 = ab = b0 = b1 = b2 = b3 = bb = v_zero()
+            for t in range(0, m, 8):
+                z0, z1 = _dz(ws, j, g, w2, lo, hi, t), _dz(ws, j, g, w2, lo, hi, t + 4)
+                a0, b0 = v_fma(z0, v_load2(xt, 0, t), a0), v_fma(z1, v_load2(xt, 0, t + 4), b0)
+                a1, b1 = v_fma(z0, v_load2(xt, 1, t), a1), v_fma(z1, v_load2(xt, 1, t + 4), b1)
+                a2, b2 = v_fma(z0, v_load2(xt, 2, t), a2), v_fma(z1, v_load2(xt, 2, t + 4), b2)
+                a3, b3 = v_fma(z0, v_load2(xt, 3, t), a3), v_fma(z1, v_load2(xt, 3, t + 4), b3)
+                ab, bb = v_add(z0, ab), v_add(z1, bb)
+            r0, r1 = v_sum(v_add(a0, b0)), v_sum(v_add(a1, b1))
+            r2, r3, rb = v_sum(v_add(a2, b2)), v_sum(v_add(a3, b3)), v_sum(v_add(ab, bb))
+        for t in range(m, n, 4):
+            v_store(z, t, _dz(ws, j, g, w2, lo, hi, t))
+        for t in range(m, n):
+            zt = z[t]
+            r0, r1 = fma(zt, xt[0, t], r0), fma(zt, xt[1, t], r1)
+            r2, r3, rb = fma(zt, xt[2, t], r2), fma(zt, xt[3, t], r3), zt + rb
+        return r0, r1, r2, r3, rb
+
+    @njit(**_OPS)
+    def _dots4(xt, i, z, n):
+        """``_dot16`` of rows i..i + 3 of ``xt`` with ``z``; their epilogues and rests side by
+        side."""
+        m = n - n % 16
+        s0 = s1 = s2 = s3 = 0.0
+        if m > 0:
+            s0 = _dot16_main(xt[i], z, m)
+            s1 = _dot16_main(xt[i + 1], z, m)
+            s2 = _dot16_main(xt[i + 2], z, m)
+            s3 = _dot16_main(xt[i + 3], z, m)
+        m4 = n - n % 4
+        if m4 > m:
+            e0, e1, e2, e3 = v_first(s0), v_first(s1), v_first(s2), v_first(s3)
+            for t in range(m, m4, 4):
+                zt = v_load(z, t)
+                e0, e1 = v_fma(v_load2(xt, i, t), zt, e0), v_fma(v_load2(xt, i + 1, t), zt, e1)
+                e2, e3 = v_fma(v_load2(xt, i + 2, t), zt, e2), v_fma(v_load2(xt, i + 3, t), zt, e3)
+            s0, s1, s2, s3 = v_sum(e0), v_sum(e1), v_sum(e2), v_sum(e3)
+        for t in range(m4, n):
+            zt = z[t]
+            s0, s1 = fma(xt[i, t], zt, s0), fma(xt[i + 1, t], zt, s1)
+            s2, s3 = fma(xt[i + 2, t], zt, s2), fma(xt[i + 3, t], zt, s3)
+        return s0, s1, s2, s3
+
+    @njit(**_OPS)
+    def _output_error(yf, wf, out, d, g, n, opts, in_order):
+        """The weighted squared error of the outputs ``out`` against ``yf`` (weights ``wf``); the
+        errors into ``d`` and dL/d(output input) into ``g`` (8 lanes at a time: rows padded to
+        a multiple of 8), as ``_output_gradient`` computes them. The sum's order: ``_dot16``'s,
+        or one by one where that loop did not vectorise (``in_order``: ``_output_gradient`` wrote
+        its gradient within 128 bytes after its outputs, and LLVM's overlap check sent it to the
+        scalar loop)."""
+        squash, tanh_error = (opts & SQUASH) != 0, (opts & TANH_ERROR) != 0
+        clip = v_splat(CLIP if opts & CLIPPED else np.inf)
+        half, one = v_splat(0.5 if squash else 1.0), v_splat(1.0)
+        for t in range(0, n, 8):  # (two vectors at a time: two chains for the CPU to overlap)
+            u = t + 4
+            o, wt, p, wu = v_load(out, t), v_load(wf, t), v_load(out, u), v_load(wf, u)
+            dt, du = v_mul(v_sub(v_load(yf, t), o), wt), v_mul(v_sub(v_load(yf, u), p), wu)
+            v_store(d, t, dt)
+            v_store(d, u, du)
+            if tanh_error:
+                dt, du = v_mul(_tanh_error(dt, half), wt), v_mul(_tanh_error(du, half), wu)
+            gt, gu = v_neg(dt), v_neg(du)
+            if squash:  # the tanh output's derivative (1 - y^2, fused)
+                yc, yd = _vmin(_vmax(o, v_neg(clip)), clip), _vmin(_vmax(p, v_neg(clip)), clip)
+                gt, gu = v_mul(gt, v_fma(v_neg(yc), yc, one)), v_mul(gu, v_fma(v_neg(yd), yd, one))
+            v_store(g, t, gt)
+            v_store(g, u, gu)
+        if not in_order:
+            return _dot16(d, d, n)
+        sq = 0.0
+        for t in range(n):
+            sq = fma(d[t], d[t], sq)
+        return sq
+
+    @njit(**_OPS)
+    def _forward_samples(xt, n, th, ni, nh, opts, slope, ws):
+        """The network ``th``'s hidden values (rows ``ws[:nh]``) and outputs (row ``ws[nh + 1]``)
+        on the inputs ``xt`` [ni, T], samples in the SIMD lanes, 8 at a time (T a multiple of 8;
+        lanes past n compute what is there and are never used): the arithmetic of ``_forward``
+        in its compiled order. ``slope``: the LeCun units' (1 without)."""
+        squash, lecun = opts & SQUASH, opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        vslope = v_splat(slope)
+        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh
+        out = ws[nh + 1]
+        fused = ni == 4 and not lecun  # both worlds: one fused pass per unit
+        for j in range(nh):  # hidden values s = sigmoid(k (x W1 + b1)), 8 samples at a time
+            bj = v_splat(th[a + j])
+            if fused:
+                w0, w1 = v_splat(th[j]), v_splat(th[nh + j])
+                w2, w3 = v_splat(th[2 * nh + j]), v_splat(th[3 * nh + j])
+                for t in range(0, n, 8):
+                    u = t + 4
+                    zt = v_fma(v_load2(xt, 1, t), w1, v_fma(v_load2(xt, 0, t), w0, bj))
+                    zu = v_fma(v_load2(xt, 1, u), w1, v_fma(v_load2(xt, 0, u), w0, bj))
+                    zt = v_fma(v_load2(xt, 3, t), w3, v_fma(v_load2(xt, 2, t), w2, zt))
+                    zu = v_fma(v_load2(xt, 3, u), w3, v_fma(v_load2(xt, 2, u), w2, zu))
+                    v_store2(ws, j, t, _sig(zt))
+                    v_store2(ws, j, u, _sig(zu))
+                continue
+            for t in range(0, n, 8):
+                u = t + 4
+                zt, zu = bj, bj
+                for i in range(ni):
+                    wij = v_bcast(th, i * nh + j)
+                    zt, zu = v_fma(wij, v_load2(xt, i, t), zt), v_fma(wij, v_load2(xt, i, u), zu)
+                v_store2(ws, j, t, _sig(v_mul(zt, vslope)))
+                v_store2(ws, j, u, _sig(v_mul(zu, vslope)))
+        bias = v_splat(th[c] - _sum16(th, b, nh, False) * gain)
+        g2 = v_splat(2.0 * gain)
+        for t in range(0, n, 8):
+            u = t + 4
+            o, p = bias, bias
+            for j in range(nh):
+                w2 = v_mul(v_bcast(th, b + j), g2)
+                o, p = v_fma(v_load2(ws, j, t), w2, o), v_fma(v_load2(ws, j, u), w2, p)
+            if squash:  # tanh(y) = 2 sigmoid(2y) - 1
+                o = v_fma(v_splat(2.0), _sig(v_mul(v_splat(2.0), o)), v_splat(-1.0))
+                p = v_fma(v_splat(2.0), _sig(v_mul(v_splat(2.0), p)), v_splat(-1.0))
+            v_store(out, t, o)
+            v_store(out, u, p)
+
+    @njit(**_OPS)
+    def _epoch_samples(xt, yf, wf, n, size, th, gr, ni, nh, opts, slope, mse_scale, ws, in_order):
+        """One epoch's MSE (at ``th``) and gradient (into ``gr``), samples in the SIMD lanes:
+        inputs ``xt`` [ni, T], targets ``yf`` and weights ``wf`` [T]; scratch ``ws`` [nh + 4, T]:
+        the hidden values (a row per unit), then rows for dL/dz, the outputs, their errors and
+        dL/d(output). The arithmetic of ``_forward``, ``_output_gradient`` and ``_backward``, in
+        their compiled order."""
+        lecun = opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        lo, hi = ((1.0 - CLIP) / 2, (1.0 + CLIP) / 2) if opts & CLIPPED else (-np.inf, np.inf)
+        vlo, vhi, vslope = v_splat(lo), v_splat(hi), v_splat(slope)
+        a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh
+        z, out, d, g = ws[nh], ws[nh + 1], ws[nh + 2], ws[nh + 3]
+        _forward_samples(xt, n, th, ni, nh, opts, slope, ws)
+        sq = _output_error(yf, wf, out, d, g, n, opts, in_order)
+        gb2 = _sum16(g, 0, n)  # the output layer's gradient
+        gr[c] = gb2
+        gg = gb2 * gain
+        for j in range(nh):
+            gr[b + j] = fma(_dot16(ws[j], g, n), 2.0 * gain, -gg)  # h^T g
+        for j in range(nh):  # the hidden layer's
+            w2 = v_splat(th[b + j] * (2.0 * gain))
+            if ni == 4 and not lecun:  # (slope 1)
+                gr[j], gr[nh + j], gr[2 * nh + j], gr[3 * nh + j], gr[a + j] = _hidden8(
+                    ws, j, g, w2, vlo, vhi, xt, z, n
+                )
+                continue
+            for t in range(0, n, 8):  # dL/dz into a row first
+                z0, z1 = _dz(ws, j, g, w2, vlo, vhi, t), _dz(ws, j, g, w2, vlo, vhi, t + 4)
+                v_store(z, t, v_mul(z0, vslope))
+                v_store(z, t + 4, v_mul(z1, vslope))
+            four = ni - ni % 4  # inputs 4 at a time: 4 sums side by side
+            for i in range(0, four, 4):
+                s0, s1, s2, s3 = _dots4(xt, i, z, n)
+                gr[i * nh + j], gr[(i + 1) * nh + j] = s0, s1
+                gr[(i + 2) * nh + j], gr[(i + 3) * nh + j] = s2, s3
+            for i in range(four, ni):
+                gr[i * nh + j] = _dot16(xt[i], z, n)
+            gr[a + j] = _sum16(z, 0, n)
+        return sq * mse_scale / size
+
+    @njit(**_OPS)
+    def _epoch_units(xp, yf, wf, n, size, tp, gp, ni, opts, slope, mse_scale, ws, wr, wz, in_order):
+        """``_epoch_samples`` for short datasets, hidden units in the SIMD lanes: inputs ``xp``
+        [T, ni] (the population's rows), parameters and gradient padded rows ``tp, gp`` [ni + 3,
+        hp] (W1's rows, b1, W2, then b2 alone; the padding 0, so padded units add exact zeros).
+        Scratch ``ws`` [T + 2, hp]: the hidden values (a row per sample), then 2 A W2 and its
+        product with the LeCun slope; ``wr`` [3, T]: the outputs, their errors and dL/d(output),
+        T a multiple of 8; ``wz`` [4 T]: 4 units' dL/dz per sample. The arithmetic of the
+        previous kernel's unit layout (``_epoch_lanes``, up to git 6c1c1e6) in its compiled
+        order."""
+        squash, lecun = opts & SQUASH, opts & LECUN
+        gain = math.sqrt(3.0) if lecun else 1.0
+        lo, hi = ((1.0 - CLIP) / 2, (1.0 + CLIP) / 2) if opts & CLIPPED else (-np.inf, np.inf)
+        vlo, vhi, vslope = v_splat(lo), v_splat(hi), v_splat(slope)
+        hp = tp.shape[1]
+        vo, bo = ni + 1, ni  # rows of W2, b1
+        cap = ws.shape[0] - 2
+        g2, g2s = 2.0 * gain, (2.0 * gain) * slope
+        for j in range(0, hp, 4):
+            v2 = v_load2(tp, vo, j)
+            v_store2(ws, cap, j, v_mul(v2, v_splat(g2)))
+            v_store2(ws, cap + 1, j, v_mul(v2, v_splat(g2s)))
+        bias = fma(-gain, _sum16(tp[vo], 0, hp), tp[ni + 2, 0])
+        for t in range(n):  # hidden values
+            if ni == 4:
+                x0, x1 = v_splat(xp[t, 0]), v_splat(xp[t, 1])
+                x2, x3 = v_splat(xp[t, 2]), v_splat(xp[t, 3])
+                for j in range(0, hp, 4):
+                    zj = v_fma(
+                        x1, v_load2(tp, 1, j), v_fma(x0, v_load2(tp, 0, j), v_load2(tp, bo, j))
+                    )
+                    zj = v_fma(x3, v_load2(tp, 3, j), v_fma(x2, v_load2(tp, 2, j), zj))
+                    v_store2(ws, t, j, _sig(v_mul(zj, vslope)))
+                continue
+            for j in range(0, hp, 4):
+                zj = v_load2(tp, bo, j)
+                for i in range(ni):
+                    zj = v_fma(v_splat(xp[t, i]), v_load2(tp, i, j), zj)
+                v_store2(ws, t, j, _sig(v_mul(zj, vslope)))
+        out, d, g = wr[0], wr[1], wr[2]
+        for t in range(n):
+            out[t] = bias + _dot16(ws[t], ws[cap], hp)
+        if squash:
+            for t in range(0, n, 4):
+                o = v_load(out, t)
+                v_store(out, t, v_fma(v_splat(2.0), _sig(v_mul(v_splat(2.0), o)), v_splat(-1.0)))
+        sq = _output_error(yf, wf, out, d, g, n, opts, in_order)
+        gb2 = _sum16(g, 0, n)
+        for j in range(0, hp, 4):  # each sum runs over the samples in order
+            w2s = v_load2(ws, cap + 1, j)
+            av, ab = v_zero(), v_zero()
+            for t in range(n):
+                gt, sv = v_splat(g[t]), v_load2(ws, t, j)
+                sc = _vmin(_vmax(sv, vlo), vhi)
+                gz = v_mul(v_mul(gt, w2s), v_fma(v_neg(sc), sc, sc))
+                av = v_fma(sv, gt, av)
+                ab = v_add(gz, ab)
+                v_store(wz, 4 * t, gz)
+            v_store2(gp, vo, j, v_fma(av, v_splat(g2), v_splat(-(gb2 * gain))))  # h^T g
+            v_store2(gp, bo, j, ab)
+            for i in range(ni):
+                ai = v_zero()
+                for t in range(n):
+                    ai = v_fma(v_load(wz, 4 * t), v_splat(xp[t, i]), ai)
+                v_store2(gp, i, j, ai)
+        gp[ni + 2, 0] = gb2
+        return sq * mse_scale / size
+
+    @njit(**_OPS)
+    def _fann_step(gm, pm, st, w):
+        """FANN's Rprop step of 4 weights ``w``: (weights, steps, gradients to keep)."""
+        zero = v_zero()
+        changed = v_mul(gm, pm)
+        st = _vmax(st, v_splat(FANN_STEP_FLOOR))
+        shrunk = _vmax(v_mul(st, v_splat(ETA_MINUS)), v_splat(STEP_MIN))
+        st = v_if_lt(
+            changed, zero, shrunk, _vmin(v_mul(st, v_splat(FANN_ETA_PLUS)), v_splat(STEP_MAX))
+        )
+        gm = v_if_lt(changed, zero, zero, gm)
+        w = v_if_gt(gm, zero, v_sub(w, st), v_add(w, st))
+        w = _vmin(_vmax(w, v_splat(-FANN_WEIGHT_LIMIT)), v_splat(FANN_WEIGHT_LIMIT))
+        return w, st, gm
+
+    @njit(**_OPS)
+    def _irprop_step(gm, pm, st, w):
+        """iRprop-'s step of 4 weights ``w``: (weights, steps, gradients to keep)."""
+        zero = v_zero()
+        agreement = v_mul(gm, pm)
+        grown = _vmin(v_mul(st, v_splat(ETA_PLUS)), v_splat(STEP_MAX))
+        shrunk = _vmax(v_mul(st, v_splat(ETA_MINUS)), v_splat(STEP_MIN))
+        st = v_if_gt(agreement, zero, grown, v_if_lt(agreement, zero, shrunk, st))
+        gm = v_if_lt(agreement, zero, zero, gm)
+        w = v_if_gt(gm, zero, v_sub(w, st), v_if_lt(gm, zero, v_add(w, st), w))
+        return w, st, gm
+
+    @njit(**_OPS)
+    def _step(theta, grad, step, prev, fann):
+        """``_rprop`` on all of ``theta`` (its length a multiple of 8), 8 weights at a time."""
+        for m in range(0, theta.shape[0], 8):
+            k = m + 4
+            g0, p0, s0, w0 = v_load(grad, m), v_load(prev, m), v_load(step, m), v_load(theta, m)
+            g1, p1, s1, w1 = v_load(grad, k), v_load(prev, k), v_load(step, k), v_load(theta, k)
+            if fann:
+                w0, s0, g0 = _fann_step(g0, p0, s0, w0)
+                w1, s1, g1 = _fann_step(g1, p1, s1, w1)
+            else:
+                w0, s0, g0 = _irprop_step(g0, p0, s0, w0)
+                w1, s1, g1 = _irprop_step(g1, p1, s1, w1)
+            v_store(theta, m, w0)
+            v_store(step, m, s0)
+            v_store(prev, m, g0)
+            v_store(theta, k, w1)
+            v_store(step, k, s1)
+            v_store(prev, k, g1)
+
+    @njit(**_PASS)
+    def _pad_rows(flat, padded, rows, width, hp, into):
+        """``rows`` rows of ``width`` of a parameter vector to rows of ``hp`` (``into``), or back
+        (a last row of 1: b2). The padding is left as it is (``fit_agents`` zeroes it)."""
+        for r in range(rows + 1):
+            for j in range(width if r < rows else 1):
+                if into:
+                    padded[r * hp + j] = flat[r * width + j]
+                else:
+                    flat[r * width + j] = padded[r * hp + j]
+
+    @njit(**_OPS)
+    def _settle(err, last, n_calm, e, tolerance, min_epochs_below, epoch_cap):
+        """The fit's bookkeeping after epoch ``e``: (calm epochs, ended, diverged)."""
+        settled = abs(err - last) < tolerance  # False at the first epoch (NaN)
+        n_calm = n_calm + 1 if settled else 0
+        if not math.isfinite(err):
+            return n_calm, True, True
+        ended = n_calm >= 2 or (err < tolerance and e >= min_epochs_below) or e >= epoch_cap
+        return n_calm, ended, False
+
+    @njit(**_PASS)
+    def _fit_samples(
+        xt, yf, wf, n, size, tp, gp, sp, vp, ni, nh, opts, slope, mse_scale, ws, in_order,
+        last, n_calm, e, tolerance, min_epochs_below, epoch_cap,
+    ):  # fmt: skip
+        """One agent's fit to the end in the sample-major layout (``_epoch_samples``, then the
+        Rprop step, every epoch): (epochs, last MSE, calm epochs, diverged)."""
+        fann = (opts & FANN_RULE) != 0
+        while True:
+            err = _epoch_samples(
+                xt, yf, wf, n, size, tp, gp, ni, nh, opts, slope, mse_scale, ws, in_order
+            )
+            _step(tp, gp, sp, vp, fann)
+            e += 1
+            n_calm, ended, bad = _settle(
+                err, last, n_calm, e, tolerance, min_epochs_below, epoch_cap
+            )
+            last = err
+            if ended:
+                return e, last, n_calm, bad
+
+    @njit(**_PASS)
+    def _fit_units(
+        xp, yf, wf, n, size, t2, g2, tp, gp, sp, vp, ni, nh, opts, slope, mse_scale, wu, wr, wz,
+        in_order, last, n_calm, e, tolerance, min_epochs_below, epoch_cap,
+    ):  # fmt: skip
+        """``_fit_samples`` with hidden units in the SIMD lanes (``_epoch_units``), on padded
+        rows ``t2`` (``tp`` flat) whose padding is put back to 0 after every step."""
+        fann = (opts & FANN_RULE) != 0
+        hp = t2.shape[1]
+        while True:
+            err = _epoch_units(
+                xp, yf, wf, n, size, t2, g2, ni, opts, slope, mse_scale, wu, wr, wz, in_order
+            )
+            _step(tp, gp, sp, vp, fann)  # the padding moves too
+            for r in range(ni + 3):
+                for j in range(nh if r < ni + 2 else 1, hp):
+                    t2[r, j] = 0.0
+            e += 1
+            n_calm, ended, bad = _settle(
+                err, last, n_calm, e, tolerance, min_epochs_below, epoch_cap
+            )
+            last = err
+            if ended:
+                return e, last, n_calm, bad
+
+    @njit(cache=True, fastmath=_ORDER, nogil=True, error_model="numpy")
+    def fit_agents(
+        idx, x, y, mask, length, size, theta, step, prev, epochs, mse, calm, diverged,
+        ni, nh, no, opts, mse_scale, tolerance, min_epochs_below, epoch_cap, lanes_below,
+    ):  # fmt: skip
+        """Fit agents ``idx`` to the end (rows of the population's arrays, in place): every
+        epoch until the MSE changes by less than ``tolerance`` twice, falls below it (from
+        epoch ``min_epochs_below``), turns non-finite, or ``epoch_cap`` is reached. Datasets
+        shorter than ``lanes_below`` samples fit with ``_epoch_units`` (one output only), the
+        others with ``_epoch_samples``; both on padded copies of the agent's parameters and Rprop
+        state (rows of a multiple of 4 lanes), written back at the end."""
+        d = theta.shape[1]
+        cap = x.shape[1]
+        cap4 = -(-cap // (2 * VECTOR)) * 2 * VECTOR  # (the sample-major loops take 8 at a time)
+        hp = -(-nh // VECTOR) * VECTOR
+        short = max(min(cap, lanes_below - 1), 0) if no == 1 else 0  # longest such dataset
+        short4 = -(-short // (2 * VECTOR)) * 2 * VECTOR
+        ws, wu = np.zeros((nh + 4, cap4)), np.zeros((short + 2, hp))
+        wr, wz = np.zeros((3, short4)), np.zeros(4 * short)
+        xt, yf, wf = np.zeros((ni, cap4)), np.zeros(cap4), np.zeros(cap4)
+        dp = -(-max((ni + 3) * hp, d) // (2 * VECTOR)) * 2 * VECTOR  # padded parameters
+        tp, sp, vp, gp = np.zeros(dp), np.zeros(dp), np.zeros(dp), np.zeros(dp)
+        t2, g2 = (
+            tp[: (ni + 3) * hp].reshape((ni + 3, hp)),
+            gp[: (ni + 3) * hp].reshape((ni + 3, hp)),
+        )
+        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if opts & LECUN else 1.0
+        for q in range(idx.shape[0]):
+            p = idx[q]
+            n = length[p]
+            for t in range(n):
+                for i in range(ni):
+                    xt[i, t] = x[p, t, i]
+                yf[t] = y[p, t, 0]
+                wf[t] = mask[p, t, 0]
+            th, st, pv = theta[p], step[p], prev[p]
+            lanes = n <= short
+            for k in range(dp):  # the padding starts at 0 (and, for the units, stays there)
+                tp[k], sp[k], vp[k], gp[k] = 0.0, 0.0, 0.0, 0.0
+            if lanes:
+                _pad_rows(th, tp, ni + 2, nh, hp, True)
+                _pad_rows(st, sp, ni + 2, nh, hp, True)
+                _pad_rows(pv, vp, ni + 2, nh, hp, True)
+                e, last, n_calm, bad = _fit_units(
+                    x[p], yf, wf, n, size[p], t2, g2, tp, gp, sp, vp, ni, nh, opts, slope,
+                    mse_scale, wu, wr, wz, short < 16, mse[p], calm[p], epochs[p], tolerance,
+                    min_epochs_below, epoch_cap,
+                )  # fmt: skip
+                _pad_rows(th, tp, ni + 2, nh, hp, False)
+                _pad_rows(st, sp, ni + 2, nh, hp, False)
+                _pad_rows(pv, vp, ni + 2, nh, hp, False)
+            else:
+                tp[:d] = th
+                sp[:d] = st
+                vp[:d] = pv
+                e, last, n_calm, bad = _fit_samples(
+                    xt, yf, wf, n, size[p], tp, gp, sp, vp, ni, nh, opts, slope, mse_scale, ws,
+                    cap < 16, mse[p], calm[p], epochs[p], tolerance, min_epochs_below, epoch_cap,
+                )  # fmt: skip
+                th[:] = tp[:d]
+                st[:] = sp[:d]
+                pv[:] = vp[:d]
+            if not bad:
+                for m in range(d):
+                    if not math.isfinite(th[m]):
+                        bad = True
+                        break
+            epochs[p], mse[p], calm[p], diverged[p] = e, last, n_calm, bad
+
+    @njit(cache=True, fastmath=_ORDER, nogil=True, error_model="numpy")
+    def forward_agents(idx, x, length, theta, out, ni, nh, opts):
+        """Outputs ``out[q, t, 0]`` of agent ``idx[q]``'s network on its inputs ``x[q, t]``,
+        ``t < length[q]``: the fits' own forward pass (``_forward_samples``)."""
+        cap = -(-x.shape[1] // (2 * VECTOR)) * 2 * VECTOR
+        ws, xt = np.zeros((nh + 4, cap)), np.zeros((ni, cap))
+        slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if opts & LECUN else 1.0
+        for q in range(idx.shape[0]):
+            n = length[q]
+            for t in range(n):
+                for i in range(ni):
+                    xt[i, t] = x[q, t, i]
+            _forward_samples(xt, n, theta[idx[q]], ni, nh, opts, slope, ws)
+            for t in range(n):
+                out[q, t, 0] = ws[nh + 1, t]

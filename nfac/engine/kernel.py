@@ -9,7 +9,7 @@ update, with the same rules and switches as the torch path (``nfac.engine.fit``)
 splits them across threads (``threads``), each agent computed by one thread from start to end.
 Loops run over the samples (SIMD lanes over samples), except on datasets shorter than
 ``LANES_BELOW`` in networks of ``LANES_MIN_UNITS`` hidden units or more, where they run over the
-hidden units (``_epoch_lanes``): at 13-40 samples a loop over samples is mostly set-up.
+hidden units (``_epoch_units``): at 13-40 samples a loop over samples is mostly set-up.
 
 What holds numerically (tested in ``tests/test_kernel.py``):
 
@@ -17,7 +17,9 @@ What holds numerically (tested in ``tests/test_kernel.py``):
   same in a population of any size, in any order, on any number of threads, bit for bit (each
   agent is one thread's sequential loop over its own copy of its data);
 - the two layouts sum in different orders, so their fits agree to the last bits, not bitwise;
-  which one a fit uses depends only on its own dataset's length and its network;
+  which one a fit uses depends only on its own dataset's length and its network. Each sum's
+  order is written out in ``nfac.engine.compiled`` (not left to LLVM), so a fit's numbers do not
+  depend on how numba compiled it (from its cache or not, inlined or not);
 - against the torch path the arithmetic differs in the last bits: sums are taken in another
   order, the sigmoid's exp is the kernel's own (Cephes' rational form, within ~1e-15 relative
   of torch's), and a tanh output is 2 sigmoid(2y) - 1. Rprop only reads gradient signs, so the
@@ -45,7 +47,7 @@ if AVAILABLE:
     from nfac.engine.compiled import fit_agents
     from nfac.engine.compiled import forward_agents as forward_agents  # nfac.engine.fit's outputs
 
-# datasets shorter than LANES_BELOW fit with the hidden units in the SIMD lanes (``_epoch_lanes``),
+# datasets shorter than LANES_BELOW fit with the hidden units in the SIMD lanes (``_epoch_units``),
 # in networks of LANES_MIN_UNITS hidden units or more (the actor's 5 units pad to 8): measured
 # crossovers in benchmarks/RESULTS.md. Read by nfac.engine.fit at every call, so a benchmark can
 # set LANES_BELOW = 0 (never) to time the sample-major layout from the same state.
