@@ -2,6 +2,7 @@
 
 Run: python benchmarks/bench_train.py [--episodes 2] [--worlds cartpole acrobot]
      [--preset original] [--agents nfac cacla] [--backends numba torch] [--alone 4]
+     [--compare <git revision> [--rounds 3]]
 For each agent, world and fit path, trains P seeds for a few episodes (as ``nfac-train``
 composes them, with ``--preset``) and prints agent-steps and agent-episodes per CPU-second of
 this process (a shared machine's wall clock counts the others' turns) with the ratio to P = 1;
@@ -12,13 +13,20 @@ core in the same dtype (float64): how close the fits are to the machine's limit;
 kernel's two layouts (samples or hidden units in the SIMD lanes) side by side on short datasets,
 plain and as preset=original fits them; and the fits' wall-time speed-up from 2 threads (agents'
 fits split across the cores, numba path).
+
+``--compare``: instead, NFAC's training on the numba path with an earlier git revision's fit
+kernel (its ``fit_agents``, compiled from its own source, swapped into ``nfac.engine.kernel``)
+and with the current one, alternating for ``--rounds`` rounds, best CPU time kept; the printout
+says whether both trained the same episodes (every result column equal).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -27,13 +35,21 @@ from nfac.config import compose
 from nfac.engine import kernel
 from nfac.engine.fit import Fitting, warm_up
 from nfac.engine.nets import MLP
-from nfac.engine.population import PopulationRun
+from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 
 
 def throughput(
-    agent: str, world: str, population: int, episodes: int, preset: str, backend: str, alone: int
+    agent: str,
+    world: str,
+    population: int,
+    episodes: int,
+    preset: str,
+    backend: str,
+    alone: int,
+    frames: list | None = None,
 ) -> tuple[float, float]:
-    """agent-steps and agent-episodes per CPU-second, as nfac-train composes the run."""
+    """agent-steps and agent-episodes per CPU-second, as nfac-train composes the run (each
+    run's results appended to ``frames`` if given)."""
     seeds = (
         [[1000 + k] for k in range(alone)]
         if population == 1
@@ -58,7 +74,45 @@ def throughput(
         # physics steps simulated (a failing cartpole step counts; the 5 warm-up do not)
         steps += df.steps.sum() + (0 if world == "acrobot" else (~df.goal).sum())
         rows += len(df)
+        if frames is not None:
+            frames.append(df[[c for c in COLUMNS if c not in TIMES]])
     return steps / cpu, rows / cpu
+
+
+def compare_kernels(rev: str, args: argparse.Namespace) -> None:
+    """NFAC's agent-episodes per CPU-second with revision ``rev``'s fit kernel and the current
+    one, alternating (``--compare``)."""
+    from bench_kernel import load_kernel  # this directory's
+
+    now = kernel.fit_agents
+    with tempfile.TemporaryDirectory() as tmp:
+        kernels = {rev: load_kernel(rev, Path(tmp)), "now": now}
+        kernel.fit_agents = kernels[rev]
+        try:
+            warm_up()  # compile the earlier kernel outside the timing too
+        finally:
+            kernel.fit_agents = now
+        for world in args.worlds:
+            for p in args.populations:
+                best, frames = dict.fromkeys(kernels, 0.0), {}
+                for _ in range(args.rounds):
+                    for name, fit_agents in kernels.items():
+                        kernel.fit_agents, frames[name] = fit_agents, []  # read by run_fits
+                        try:
+                            _, rate = throughput(
+                                "nfac", world, p, args.episodes, args.preset, "numba", args.alone,
+                                frames[name],
+                            )  # fmt: skip
+                        finally:
+                            kernel.fit_agents = now
+                        best[name] = max(best[name], rate)
+                same = all(a.equals(b) for a, b in zip(*frames.values(), strict=True))
+                print(
+                    f"nfac on {world}, P={p}, {args.episodes} episodes, preset={args.preset}: "
+                    f"agent-episodes per CPU-second {rev} {best[rev]:.3f}, now {best['now']:.3f} "
+                    f"({best['now'] / best[rev]:.2f}x); same episodes: {'yes' if same else 'NO'}",
+                    flush=True,
+                )
 
 
 def fit_gflops(
@@ -138,10 +192,16 @@ def main() -> None:
     parser.add_argument("--backends", nargs="+", default=["numba", "torch"])
     parser.add_argument("--alone", type=int, default=4, help="seeds trained alone for P = 1")
     parser.add_argument("--skip-training", action="store_true")
+    parser.add_argument("--compare", help="NFAC's training with this git revision's fit kernel")
+    parser.add_argument("--rounds", type=int, default=3, help="--compare's alternating rounds")
     args = parser.parse_args()
     torch.set_num_threads(1)
     warm_up()  # compile (or load) the fit kernel outside every timing
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
+    if args.compare:
+        compare_kernels(args.compare, args)
+        print(f"load average {os.getloadavg()[0]:.2f} at the end")
+        return
     if not args.skip_training:
         for world in args.worlds:
             for agent in args.agents:
