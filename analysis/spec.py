@@ -2,7 +2,8 @@
 
 The analysis reads only the results store and never imports the engine or the worlds, so it keeps
 its own copy of the world facts it needs, here and nowhere else in the package: the other modules
-(and the report's prose, in analysis/sections.py) take them from this file.
+(and the report's prose, in analysis/sections.py) take them from this file. The agents' order and
+names come from their registrations (``nfac.config``, the settings floor the analysis may read).
 tests/test_analysis_spec.py pins this copy to envs/tasks.py. The paper's claims in
 analysis/keynumbers.py name the paper's two worlds by design; their numbers come from here too.
 """
@@ -10,6 +11,8 @@ analysis/keynumbers.py name the paper's two worlds by design; their numbers come
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from nfac.config import AGENT_REGISTRY, AGENTS
 
 HORIZON = 500  # episode length cap in both worlds (envs/tasks.py: MAX_STEPS)
 
@@ -30,7 +33,7 @@ class EnvSpec:
         return f"{self.display} ({'lower' if self.lower_is_better else 'higher'} is better)"
 
 
-ENVS: dict[str, EnvSpec] = {
+WORLD_SPECS: dict[str, EnvSpec] = {  # the engine's own worlds, fixed
     "acrobot": EnvSpec(
         name="acrobot",
         display="Acrobot",
@@ -48,6 +51,10 @@ ENVS: dict[str, EnvSpec] = {
         goal_text=f"held the pole {HORIZON} steps",
     ),
 }
+
+# Every world the analysis knows: the engine's, then the Gymnasium tasks that loaded manifests
+# record (add_tasks), so ENVS grows within a process while WORLD_SPECS never changes.
+ENVS: dict[str, EnvSpec] = dict(WORLD_SPECS)
 
 
 def task_spec(facts: dict) -> EnvSpec:
@@ -85,18 +92,16 @@ def worlds_in(envs) -> list[EnvSpec]:
     return [spec for spec in ENVS.values() if spec.name in present]
 
 
-# Curves are ordered the same way in every figure and table.
-AGENT_ORDER = ("nfac", "cacla", "random", "offnfac", "penfac", "ppo", "sac", "td3")
-AGENT_NAMES = {
-    "nfac": "NFAC",
-    "cacla": "CACLA",
-    "random": "Random",
-    "offnfac": "Off-policy NFAC",
-    "penfac": "PeNFAC",
-    "ppo": "PPO",  # Stable-Baselines3's
-    "sac": "SAC",
-    "td3": "TD3",
-}
+# Curves are ordered the same way in every figure and table: the agents' registration order, and
+# each agent's name for humans is its registration's (nfac/config/settings.py, AGENT_REGISTRY).
+AGENT_ORDER = AGENTS
+AGENT_NAMES = {name: entry.display for name, entry in AGENT_REGISTRY.items()}
+
+
+# Stable-Baselines3's agents train their seeds one after another, each timing itself from its
+# start (``cpu_time`` is that seed's); the engine's agents share their population's process, and
+# its clock (``cpu_time`` is all the population's seeds' together)
+OWN_CLOCK = ("ppo", "sac", "td3")
 
 
 def display_name(label: str) -> str:

@@ -11,6 +11,7 @@ defaults:
 seed: 0  # the population trains seeds seed .. seed + population - 1
 population: 16
 episodes: 300
+steps: null  # a budget in environment steps per seed, for every agent (null: episodes alone)
 threads: 1
 progress: true
 tuned: null  # a YAML file written by nfac-tune: its agent settings replace the defaults
@@ -34,14 +35,15 @@ hydra:
         nfac-train --cfg job agent=cacla                   show the composed config, run nothing
 
       Settings (KEY=VALUE; `--cfg job` shows every agent key with its value):
-        env=acrobot|cartpole|gym  the world (conf/env/); env=gym env.id=Pendulum-v1: a Gymnasium task
-        agent=nfac|cacla|random|offnfac|penfac|ppo|sac|td3   the learner (conf/agent/;
-                                  docs/nfac-family.md; ppo, sac, td3: SB3's, with rl-baselines3-zoo's
+        env=${nfac.envs:}  the world (conf/env/); env=gym env.id=Pendulum-v1: a Gymnasium task
+        agent=${nfac.agents:}   the learner (conf/agent/;
+                                  docs/nfac-family.md; ${nfac.agents:sb3}: SB3's, with rl-baselines3-zoo's
                                   settings, conf/zoo/); agent.KEY=VALUE sets one of its keys
         preset=default|original   this platform's defaults, or the authors' code as it ran
         seed=0                    the population trains seeds seed .. seed + population - 1
         population=16             seeds trained together in this process
         episodes=300              learning episodes per seed
+        steps=20000               and at most this many environment steps per seed (any agent)
         threads=1                 torch threads of this process
         progress=true             a bar on a terminal; piped or under SLURM, a log line a minute
         env.integrator=euler|rk4  env.exploration=epsilon_greedy|gaussian

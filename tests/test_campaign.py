@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pandas as pd
 import psutil
@@ -19,11 +20,12 @@ import nfac.cli.campaign  # noqa: F401  (registers conf/campaign.yaml's root sch
 from analysis.load import load_store
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
 from nfac.campaign import worker as workers
-from nfac.config import EnvConfig, TrainConfig, agent_config, from_dict
+from nfac.config import AGENTS, EnvConfig, TrainConfig, agent_config, from_dict
 from nfac.engine.population import COLUMNS, TIMES, PopulationRun
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
+DEFINITIONS = Path(__file__).resolve().parents[1] / "sweeps" / "campaign"
 SMALL_NFAC = dict(actor_epochs=100, critic_epochs=100, fitted_iterations=3)
 # the quick campaign's own overrides replaced by small NFAC caps
 NFAC_CAPS = [
@@ -178,7 +180,7 @@ def test_the_tuned_figure2_campaign_runs_each_learner_on_its_studys_file(tmp_pat
         ({"overrides": {"cacla-acrobot": {"seed": 4}}}, "campaign.overrides.cacla-acrobot.seed"),
         (
             {"overrides": {"cacla-acrobt": {}}},
-            "must be one of nfac, cacla, random, offnfac, penfac, ppo, sac, td3, nfac-acrobot",
+            f"must be one of {', '.join(AGENTS)}, nfac-acrobot",
         ),
         ({"overrides": {"cacla": 3}}, "invalid campaign.overrides.cacla=3: must be a mapping"),
     ],
@@ -362,9 +364,8 @@ def test_bad_runner_settings_are_one_line_errors(tmp_path):
     proc = nfac_campaign("campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "choose one of figure2, figure2-tuned, gym, quick" in lines[0], (
-        proc.stderr
-    )
+    shipped = ", ".join(sorted(p.stem for p in DEFINITIONS.glob("*.yaml")))  # every one, sorted
+    assert len(lines) == 1 and f"choose one of {shipped}" in lines[0], proc.stderr
 
 
 def test_train_multirun_on_the_joblib_launcher(tmp_path):

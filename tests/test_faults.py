@@ -32,6 +32,7 @@ from nfac.config import ConfigError, EnvConfig, TrainConfig, agent_config
 from nfac.engine.population import TIMES
 from nfac.store.results import umask, write_json
 
+ROOT = Path(__file__).resolve().parents[1]
 MAINS = {"nfac-train": cli.main, "nfac-campaign": campaign_module.main, "nfac-tune": tune_cli.main}
 TINY_CAMPAIGN = [
     "campaign.agents=[random]",
@@ -158,7 +159,11 @@ CASES = [
         "campaign-unknown-name-with-a-list",
         "nfac-campaign",
         ["campaign=nope", "campaign.agents=[nfac,cacla]", "out={tmp}/out"],
-        ["campaign", "choose one of figure2, figure2-tuned, gym, quick"],
+        [
+            "campaign",
+            "choose one of "  # every shipped definition, sorted
+            + ", ".join(sorted(p.stem for p in (ROOT / "sweeps" / "campaign").glob("*.yaml"))),
+        ],
         absent=["out"],
     ),
     Case(
@@ -222,7 +227,7 @@ CASES = [
         "campaign-unknown-key",
         "nfac-campaign",
         [*TINY_CAMPAIGN, "campaign.seedz=3", "out={tmp}/out"],
-        ["unknown setting campaign.seedz", "known: agents, chunk_size, episodes, name"],
+        ["unknown setting campaign.seedz", "known: agents, chunk_size, env, episodes, name"],
         absent=["out"],
     ),
     Case(

@@ -13,7 +13,7 @@ import numpy as np
 import optuna
 from optuna.trial import TrialState
 
-from nfac.store.results import differences
+from nfac.store.results import config_changes
 from nfac.tune.config import TuneConfig, TuneError, storage_text, storage_url
 
 FINISHED = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
@@ -73,7 +73,7 @@ def open_study(cfg: TuneConfig, worker: int = 0) -> optuna.Study:
                 if p.kind != "categorical" or defaults[p.name] in p.choices
             }
             study.enqueue_trial(defaults, user_attrs={"baseline": True}, skip_if_exists=True)
-    elif changed := [d for d in differences(stored, setup) if not _added_since(stored, cfg, d)]:
+    elif changed := [d for d in config_changes(stored, setup) if not _added_since(stored, cfg, d)]:
         key, was, now = changed[0]
         raise TuneError(
             f"study {cfg.study!r} in {storage_text(cfg.storage, cfg.out)} was made with "
