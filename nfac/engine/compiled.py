@@ -859,20 +859,48 @@ if AVAILABLE:
         for j in range(0, hp, 4):  # each sum runs over the samples in order
             w2s = v_load2(ws, cap + 1, j)
             av, ab = v_zero(), v_zero()
-            for t in range(n):
-                gt, sv = v_splat(g[t]), v_load2(ws, t, j)
-                sc = _vmin(_vmax(sv, vlo), vhi)
-                gz = v_mul(v_mul(gt, w2s), v_fma(v_neg(sc), sc, sc))
-                av = v_fma(sv, gt, av)
-                ab = v_add(gz, ab)
-                v_store(wz, 4 * t, gz)
+            if ni == 4:  # the 4 inputs' sums in the same pass: 6 chains side by side
+                a0 = a1 = a2 = a3 = v_zero()
+                for t in range(n):
+                    gt, sv = v_splat(g[t]), v_load2(ws, t, j)
+                    sc = _vmin(_vmax(sv, vlo), vhi)
+                    gz = v_mul(v_mul(gt, w2s), v_fma(v_neg(sc), sc, sc))
+                    av = v_fma(sv, gt, av)
+                    ab = v_add(gz, ab)
+                    a0, a1 = v_fma(gz, v_splat(xp[t, 0]), a0), v_fma(gz, v_splat(xp[t, 1]), a1)
+                    a2, a3 = v_fma(gz, v_splat(xp[t, 2]), a2), v_fma(gz, v_splat(xp[t, 3]), a3)
+                v_store2(gp, 0, j, a0)
+                v_store2(gp, 1, j, a1)
+                v_store2(gp, 2, j, a2)
+                v_store2(gp, 3, j, a3)
+            else:
+                for t in range(n):
+                    gt, sv = v_splat(g[t]), v_load2(ws, t, j)
+                    sc = _vmin(_vmax(sv, vlo), vhi)
+                    gz = v_mul(v_mul(gt, w2s), v_fma(v_neg(sc), sc, sc))
+                    av = v_fma(sv, gt, av)
+                    ab = v_add(gz, ab)
+                    v_store(wz, 4 * t, gz)
+                four = ni - ni % 4  # inputs 4 at a time: 4 sums side by side
+                for i in range(0, four, 4):
+                    a0 = a1 = a2 = a3 = v_zero()
+                    for t in range(n):
+                        gz = v_load(wz, 4 * t)
+                        a0 = v_fma(gz, v_splat(xp[t, i]), a0)
+                        a1 = v_fma(gz, v_splat(xp[t, i + 1]), a1)
+                        a2 = v_fma(gz, v_splat(xp[t, i + 2]), a2)
+                        a3 = v_fma(gz, v_splat(xp[t, i + 3]), a3)
+                    v_store2(gp, i, j, a0)
+                    v_store2(gp, i + 1, j, a1)
+                    v_store2(gp, i + 2, j, a2)
+                    v_store2(gp, i + 3, j, a3)
+                for i in range(four, ni):
+                    ai = v_zero()
+                    for t in range(n):
+                        ai = v_fma(v_load(wz, 4 * t), v_splat(xp[t, i]), ai)
+                    v_store2(gp, i, j, ai)
             v_store2(gp, vo, j, v_fma(av, v_splat(g2), v_splat(-(gb2 * gain))))  # h^T g
             v_store2(gp, bo, j, ab)
-            for i in range(ni):
-                ai = v_zero()
-                for t in range(n):
-                    ai = v_fma(v_load(wz, 4 * t), v_splat(xp[t, i]), ai)
-                v_store2(gp, i, j, ai)
         gp[ni + 2, 0] = gb2
         return sq * mse_scale / size
 
