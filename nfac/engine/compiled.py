@@ -527,18 +527,33 @@ if AVAILABLE:
     def _vmin(x, c):
         return v_if_lt(c, x, c, x)
 
+    SIG_CONSTANTS = (-EXP_LIMIT, EXP_LIMIT, LOG2E, 0.5, LN2, P0, P1, P2, Q0, Q1, Q2, Q3)
+
+    @njit(fastmath=_ORDER, nogil=True, error_model="numpy")
+    def _sig_constants():
+        """``_sig``'s constants, 4 lanes each."""
+        kc = np.empty(4 * len(SIG_CONSTANTS))
+        for k in range(len(SIG_CONSTANTS)):
+            for lane in range(4):
+                kc[4 * k + lane] = SIG_CONSTANTS[k]
+        return kc
+
     @njit(**_PASS)
-    def _sig(v):
+    def _sig(v, kc):
         """1 / (1 + exp(-v)) as ``_sigmoid`` computes it. Its compiled form, written out: the
         reduction's two ln2 terms folded into one, the polynomials' multiply-adds fused (and 2^n
-        made from n's bits without the int conversions AVX2 lacks: the same numbers)."""
+        made from n's bits without the int conversions AVX2 lacks: the same numbers). Its
+        constants are read from ``kc`` (``_sig_constants``), 4 lanes each: from memory an
+        operation takes them as operands, where a constant of the code took two instructions
+        to load (64-bit address, broadcast) at every use in the fits' loops."""
         x = v_neg(v)
-        xc = _vmin(_vmax(x, v_splat(-EXP_LIMIT)), v_splat(EXP_LIMIT))
-        n = v_floor(v_fma(xc, v_splat(LOG2E), v_splat(0.5)))
-        r = v_fma(v_neg(n), v_splat(LN2), xc)
+        xc = _vmin(_vmax(x, v_load(kc, 0)), v_load(kc, 4))
+        n = v_floor(v_fma(xc, v_load(kc, 8), v_load(kc, 12)))
+        r = v_fma(v_neg(n), v_load(kc, 16), xc)
         rr = v_mul(r, r)
-        rp = v_mul(r, v_fma(v_fma(rr, v_splat(P0), v_splat(P1)), rr, v_splat(P2)))
-        q = v_fma(v_fma(v_fma(rr, v_splat(Q0), v_splat(Q1)), rr, v_splat(Q2)), rr, v_splat(Q3))
+        rp = v_mul(r, v_fma(v_fma(rr, v_load(kc, 20), v_load(kc, 24)), rr, v_load(kc, 28)))
+        q = v_fma(v_fma(rr, v_load(kc, 32), v_load(kc, 36)), rr, v_load(kc, 40))
+        q = v_fma(q, rr, v_load(kc, 44))
         num = v_if_eq(x, x, v_add(q, rp), x)  # NaN stays NaN: divergence must show
         den = v_sub(q, rp)
         return v_div(den, v_fma(v_pow2(n), num, den))
@@ -720,7 +735,7 @@ if AVAILABLE:
         return sq
 
     @njit(**_OPS)
-    def _forward_samples(xt, n, th, ni, nh, opts, slope, ws):
+    def _forward_samples(xt, n, th, ni, nh, opts, slope, ws, kc):
         """The network ``th``'s hidden values (rows ``ws[:nh]``) and outputs (row ``ws[nh + 1]``)
         on the inputs ``xt`` [ni, T], samples in the SIMD lanes, 8 at a time (T a multiple of 8;
         lanes past n compute what is there and are never used): the arithmetic of ``_forward``
@@ -742,8 +757,8 @@ if AVAILABLE:
                     zu = v_fma(v_load2(xt, 1, u), w1, v_fma(v_load2(xt, 0, u), w0, bj))
                     zt = v_fma(v_load2(xt, 3, t), w3, v_fma(v_load2(xt, 2, t), w2, zt))
                     zu = v_fma(v_load2(xt, 3, u), w3, v_fma(v_load2(xt, 2, u), w2, zu))
-                    v_store2(ws, j, t, _sig(zt))
-                    v_store2(ws, j, u, _sig(zu))
+                    v_store2(ws, j, t, _sig(zt, kc))
+                    v_store2(ws, j, u, _sig(zu, kc))
                 continue
             for t in range(0, n, 8):
                 u = t + 4
@@ -751,8 +766,8 @@ if AVAILABLE:
                 for i in range(ni):
                     wij = v_bcast(th, i * nh + j)
                     zt, zu = v_fma(wij, v_load2(xt, i, t), zt), v_fma(wij, v_load2(xt, i, u), zu)
-                v_store2(ws, j, t, _sig(v_mul(zt, vslope)))
-                v_store2(ws, j, u, _sig(v_mul(zu, vslope)))
+                v_store2(ws, j, t, _sig(v_mul(zt, vslope), kc))
+                v_store2(ws, j, u, _sig(v_mul(zu, vslope), kc))
         bias = v_splat(th[c] - _sum16(th, b, nh, False) * gain)
         g2 = v_splat(2.0 * gain)
         for t in range(0, n, 8):
@@ -762,13 +777,15 @@ if AVAILABLE:
                 w2 = v_mul(v_bcast(th, b + j), g2)
                 o, p = v_fma(v_load2(ws, j, t), w2, o), v_fma(v_load2(ws, j, u), w2, p)
             if squash:  # tanh(y) = 2 sigmoid(2y) - 1
-                o = v_fma(v_splat(2.0), _sig(v_mul(v_splat(2.0), o)), v_splat(-1.0))
-                p = v_fma(v_splat(2.0), _sig(v_mul(v_splat(2.0), p)), v_splat(-1.0))
+                o = v_fma(v_splat(2.0), _sig(v_mul(v_splat(2.0), o), kc), v_splat(-1.0))
+                p = v_fma(v_splat(2.0), _sig(v_mul(v_splat(2.0), p), kc), v_splat(-1.0))
             v_store(out, t, o)
             v_store(out, u, p)
 
     @njit(**_OPS)
-    def _epoch_samples(xt, yf, wf, n, size, th, gr, ni, nh, opts, slope, mse_scale, ws, in_order):
+    def _epoch_samples(
+        xt, yf, wf, n, size, th, gr, ni, nh, opts, slope, mse_scale, ws, in_order, kc
+    ):
         """One epoch's MSE (at ``th``) and gradient (into ``gr``), samples in the SIMD lanes:
         inputs ``xt`` [ni, T], targets ``yf`` and weights ``wf`` [T]; scratch ``ws`` [nh + 4, T]:
         the hidden values (a row per unit), then rows for dL/dz, the outputs, their errors and
@@ -780,7 +797,7 @@ if AVAILABLE:
         vlo, vhi, vslope = v_splat(lo), v_splat(hi), v_splat(slope)
         a, b, c = ni * nh, ni * nh + nh, ni * nh + nh + nh
         z, out, d, g = ws[nh], ws[nh + 1], ws[nh + 2], ws[nh + 3]
-        _forward_samples(xt, n, th, ni, nh, opts, slope, ws)
+        _forward_samples(xt, n, th, ni, nh, opts, slope, ws, kc)
         sq = _output_error(yf, wf, out, d, g, n, opts, in_order)
         gb2 = _sum16(g, 0, n)  # the output layer's gradient
         gr[c] = gb2
@@ -809,7 +826,9 @@ if AVAILABLE:
         return sq * mse_scale / size
 
     @njit(**_OPS)
-    def _epoch_units(xp, yf, wf, n, size, tp, gp, ni, opts, slope, mse_scale, ws, wr, wz, in_order):
+    def _epoch_units(
+        xp, yf, wf, n, size, tp, gp, ni, opts, slope, mse_scale, ws, wr, wz, in_order, kc
+    ):
         """``_epoch_samples`` for short datasets, hidden units in the SIMD lanes: inputs ``xp``
         [T, ni] (the population's rows), parameters and gradient padded rows ``tp, gp`` [ni + 3,
         hp] (W1's rows, b1, W2, then b2 alone; the padding 0, so padded units add exact zeros).
@@ -840,20 +859,21 @@ if AVAILABLE:
                         x1, v_load2(tp, 1, j), v_fma(x0, v_load2(tp, 0, j), v_load2(tp, bo, j))
                     )
                     zj = v_fma(x3, v_load2(tp, 3, j), v_fma(x2, v_load2(tp, 2, j), zj))
-                    v_store2(ws, t, j, _sig(v_mul(zj, vslope)))
+                    v_store2(ws, t, j, _sig(v_mul(zj, vslope), kc))
                 continue
             for j in range(0, hp, 4):
                 zj = v_load2(tp, bo, j)
                 for i in range(ni):
                     zj = v_fma(v_splat(xp[t, i]), v_load2(tp, i, j), zj)
-                v_store2(ws, t, j, _sig(v_mul(zj, vslope)))
+                v_store2(ws, t, j, _sig(v_mul(zj, vslope), kc))
         out, d, g = wr[0], wr[1], wr[2]
         for t in range(n):
             out[t] = bias + _dot16(ws[t], ws[cap], hp)
         if squash:
             for t in range(0, n, 4):
                 o = v_load(out, t)
-                v_store(out, t, v_fma(v_splat(2.0), _sig(v_mul(v_splat(2.0), o)), v_splat(-1.0)))
+                o = _sig(v_mul(v_splat(2.0), o), kc)
+                v_store(out, t, v_fma(v_splat(2.0), o, v_splat(-1.0)))
         sq = _output_error(yf, wf, out, d, g, n, opts, in_order)
         gb2 = _sum16(g, 0, n)
         for j in range(0, hp, 4):  # each sum runs over the samples in order
@@ -975,14 +995,14 @@ if AVAILABLE:
     @njit(**_PASS)
     def _fit_samples(
         xt, yf, wf, n, size, tp, gp, sp, vp, ni, nh, opts, slope, mse_scale, ws, in_order,
-        last, n_calm, e, tolerance, min_epochs_below, epoch_cap,
+        last, n_calm, e, tolerance, min_epochs_below, epoch_cap, kc,
     ):  # fmt: skip
         """One agent's fit to the end in the sample-major layout (``_epoch_samples``, then the
         Rprop step, every epoch): (epochs, last MSE, calm epochs, diverged)."""
         fann = (opts & FANN_RULE) != 0
         while True:
             err = _epoch_samples(
-                xt, yf, wf, n, size, tp, gp, ni, nh, opts, slope, mse_scale, ws, in_order
+                xt, yf, wf, n, size, tp, gp, ni, nh, opts, slope, mse_scale, ws, in_order, kc
             )
             _step(tp, gp, sp, vp, fann)
             e += 1
@@ -996,7 +1016,7 @@ if AVAILABLE:
     @njit(**_PASS)
     def _fit_units(
         xp, yf, wf, n, size, t2, g2, tp, gp, sp, vp, ni, nh, opts, slope, mse_scale, wu, wr, wz,
-        in_order, last, n_calm, e, tolerance, min_epochs_below, epoch_cap,
+        in_order, last, n_calm, e, tolerance, min_epochs_below, epoch_cap, kc,
     ):  # fmt: skip
         """``_fit_samples`` with hidden units in the SIMD lanes (``_epoch_units``), on padded
         rows ``t2`` (``tp`` flat) whose padding is put back to 0 after every step."""
@@ -1004,7 +1024,7 @@ if AVAILABLE:
         hp = t2.shape[1]
         while True:
             err = _epoch_units(
-                xp, yf, wf, n, size, t2, g2, ni, opts, slope, mse_scale, wu, wr, wz, in_order
+                xp, yf, wf, n, size, t2, g2, ni, opts, slope, mse_scale, wu, wr, wz, in_order, kc
             )
             _step(tp, gp, sp, vp, fann)  # the padding moves too
             for r in range(ni + 3):
@@ -1045,6 +1065,7 @@ if AVAILABLE:
             gp[: (ni + 3) * hp].reshape((ni + 3, hp)),
         )
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if opts & LECUN else 1.0
+        kc = _sig_constants()
         for q in range(idx.shape[0]):
             p = idx[q]
             n = length[p]
@@ -1064,7 +1085,7 @@ if AVAILABLE:
                 e, last, n_calm, bad = _fit_units(
                     x[p], yf, wf, n, size[p], t2, g2, tp, gp, sp, vp, ni, nh, opts, slope,
                     mse_scale, wu, wr, wz, short < 16, mse[p], calm[p], epochs[p], tolerance,
-                    min_epochs_below, epoch_cap,
+                    min_epochs_below, epoch_cap, kc,
                 )  # fmt: skip
                 _pad_rows(th, tp, ni + 2, nh, hp, False)
                 _pad_rows(st, sp, ni + 2, nh, hp, False)
@@ -1076,6 +1097,7 @@ if AVAILABLE:
                 e, last, n_calm, bad = _fit_samples(
                     xt, yf, wf, n, size[p], tp, gp, sp, vp, ni, nh, opts, slope, mse_scale, ws,
                     cap < 16, mse[p], calm[p], epochs[p], tolerance, min_epochs_below, epoch_cap,
+                    kc,
                 )  # fmt: skip
                 th[:] = tp[:d]
                 st[:] = sp[:d]
@@ -1094,11 +1116,12 @@ if AVAILABLE:
         cap = -(-x.shape[1] // (2 * VECTOR)) * 2 * VECTOR
         ws, xt = np.zeros((nh + 4, cap)), np.zeros((ni, cap))
         slope = 2.0 * math.atanh(1.0 / math.sqrt(3.0)) if opts & LECUN else 1.0
+        kc = _sig_constants()
         for q in range(idx.shape[0]):
             n = length[q]
             for t in range(n):
                 for i in range(ni):
                     xt[i, t] = x[q, t, i]
-            _forward_samples(xt, n, theta[idx[q]], ni, nh, opts, slope, ws)
+            _forward_samples(xt, n, theta[idx[q]], ni, nh, opts, slope, ws, kc)
             for t in range(n):
                 out[q, t, 0] = ws[nh + 1, t]
