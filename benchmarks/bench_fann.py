@@ -13,6 +13,13 @@ loops). No stopping rule: every one of ``--epochs`` epochs runs. Each is timed `
 times, alternating, in CPU time of this process; the best is kept. ``--compare`` also times an
 earlier git revision's kernel (compiled from its own ``nfac/engine/compiled.py``) in the same
 rounds. After timing, the printout says whether every kernel's weights equal FANN's bit for bit.
+
+Measured (2026-12-24, ``--compare main --rounds 9``; the table in benchmarks/RESULTS.md): the
+kernel 5.7-12.0x FANN per epoch, slowest the 5-unit actor at 8 samples (6.7x at 4 inputs, 5.7x
+at 6), the 20-unit critic 7.4-11.3x; main's kernel 2.3-7.8x; every kernel's weights equal to
+FANN's. Over far more epochs (``--epochs 10000``) a few fits part from FANN's in the last bits
+(an Rprop comparison flips: the kernels' sums are not FANN's), main's and the current kernel's
+alike; ``benchmarks/kernel_same.py`` holds the kernel to an earlier revision's bit for bit.
 """
 
 from __future__ import annotations

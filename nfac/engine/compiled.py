@@ -10,8 +10,9 @@ and its ``v_`` operations, LLVM vector instructions), each multiply-add fused or
 every sum in the order written. That order is the one the previous kernel's sums had after LLVM
 vectorised them on AVX2 (4-wide vectors, loops interleaved 4 times with a 4-wide epilogue, twice
 without one for the 4-input backward; its compiled forms of the sigmoid and the log), found in
-its compiled code: the fits give the previous kernel's results bit for bit (checked on 5,000
-fits of every switch; benchmarks/RESULTS.md), and no longer depend on how LLVM compiles them,
+its compiled code: the fits give the previous kernel's results bit for bit (every switch, both
+layouts: ``benchmarks/kernel_same.py --against main``, numbers in benchmarks/RESULTS.md), and
+no longer depend on how LLVM compiles them,
 which they did: the previous kernel's fits came out different in the last bits when loaded from
 numba's cache than when compiled in the same process, and changed when their passes were
 inlined. ``cacla_steps`` still runs the previous scalar passes (``_forward``, ``_backward``,
