@@ -1,5 +1,5 @@
-"""A sampled mutation-testing run (cosmic-ray) over the engine, the worlds' rules and the key
-numbers: ``make mutation`` (``SAMPLE=24 SEED=0 TESTS=HEAD``).
+"""A sampled mutation-testing run (cosmic-ray) over the engine, the worlds' rules, the results
+store, the key numbers and their statistics: ``make mutation`` (``SAMPLE=24 SEED=0 TESTS=HEAD``).
 
 cosmic-ray mutates source files in place, so the run works in a temporary copy of the committed
 tree (``git archive``), never in the work tree. Every mutant of the modules below is listed, a
@@ -26,23 +26,43 @@ from cosmic_ray.work_item import TestOutcome, WorkerOutcome, WorkResult
 
 ROOT = Path(__file__).resolve().parent.parent
 MODULES = [
-    "nfac/engine/population.py",  # the engine: rounds, flags, episodes
+    # the engine: rounds, flags, episodes; the agents' updates; fits, nets, Rprop, exploration
+    "nfac/engine/population.py",
+    "nfac/engine/agents/common.py",
     "nfac/engine/agents/nfac.py",
     "nfac/engine/agents/cacla.py",
+    "nfac/engine/agents/random.py",
+    "nfac/engine/buffer.py",
     "nfac/engine/fit.py",
     "nfac/engine/rprop.py",
+    "nfac/engine/nets.py",
     "nfac/engine/explore.py",
+    "nfac/engine/inputs.py",
     "envs/tasks.py",  # the worlds' rules
+    # the results store: atomic writes, manifests, checkpoints, policies, a run into its files
+    "nfac/store/results.py",
+    "nfac/store/checkpoint.py",
+    "nfac/store/policy.py",
+    "nfac/store/models.py",
+    "nfac/store/training.py",
     "analysis/keynumbers.py",  # the key numbers
+    "analysis/stats.py",  # their statistics
 ]
-TESTS = [
+# Left out, with why (docs/testing.md): the numba kernel (compiled.py, kernel.py: a mutant
+# recompiles it, and its tests compare it bit for bit with the torch path, minutes a mutant), the
+# NFAC family (offnfac, penfac, episodes, traces, adam: tests/test_nfac_family.py is 2.5 min),
+# SB3's baselines and the cost estimate (they train SB3 models or time runs).
+TESTS = [  # the quickest killers first: every mutant stops at its first failing test
     "tests/test_rules.py",
     "tests/test_worlds.py",
-    "tests/test_agents.py",
-    "tests/test_nets_rprop.py",
-    "tests/test_population.py",
+    "tests/test_analysis_stats.py",
     "tests/test_analysis_keynumbers.py",
     "tests/test_pins.py",
+    "tests/test_population.py",
+    "tests/test_checkpoint.py",
+    "tests/test_training.py",
+    "tests/test_agents.py",
+    "tests/test_nets_rprop.py",
 ]
 # the slowest population cases (10-15 s each under load) are left out of every mutant's run
 DESELECT = "not pickled and not kw0 and not frozen"
@@ -93,6 +113,16 @@ def _identity(item) -> tuple:
     )
 
 
+def _where(item) -> dict:
+    m = item.mutations[0]
+    return {
+        "module": str(m.module_path),
+        "line": m.start_pos[0],
+        "operator": m.operator_name,
+        "occurrence": m.occurrence,
+    }
+
+
 def summary(session: Path, total: int) -> dict:
     with use_db(str(session), WorkDB.Mode.open) as db:
         ran = [
@@ -111,6 +141,11 @@ def summary(session: Path, total: int) -> dict:
         "incompetent": len(ran) - counted,
         "kill_rate": round(len(killed) / counted, 3) if counted else None,
         "survivors": [r.diff for _, r in survived],
+        # every sampled mutant and what became of it, to compare two suites mutant by mutant
+        "outcomes": sorted(
+            ({**_where(i), "outcome": str(r.test_outcome)} for i, r in ran),
+            key=lambda w: (w["module"], w["line"], w["operator"], w["occurrence"]),
+        ),
     }
 
 
@@ -136,6 +171,7 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     name = f"tests-{args.tests.replace('/', '_')}-seed{args.seed}-n{args.sample}.json"
     (args.out / name).write_text(json.dumps(result, indent=2) + "\n")
+    result.pop("outcomes")
     for diff in result.pop("survivors"):
         print(diff)
     print(json.dumps(result))
