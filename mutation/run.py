@@ -4,7 +4,8 @@ store, the key numbers and their statistics: ``make mutation`` (``SAMPLE=24 SEED
 cosmic-ray mutates source files in place, so the run works in a temporary copy of the committed
 tree (``git archive``), never in the work tree. Every mutant of the modules below is listed, a
 seeded random sample of them is run (the others are marked skipped: a full run is hours on a
-shared 2-core machine), and each sampled mutant runs the fast tests of those modules, stopping
+shared 2-core machine), and each sampled mutant runs the fast tests of its module and of what is
+built on it (``tests_of``; mutation/pytest_mutant.py), stopping
 at the first failure. ``TESTS=<rev>`` takes the tests from another commit (the kill rate of an
 older suite against the same mutants). Prints the kill rate and the surviving mutants' diffs.
 """
@@ -15,6 +16,7 @@ import argparse
 import io
 import json
 import random
+import shutil
 import subprocess
 import sys
 import tarfile
@@ -52,21 +54,34 @@ MODULES = [
 # recompiles it, and its tests compare it bit for bit with the torch path, minutes a mutant), the
 # NFAC family (offnfac, penfac, episodes, traces, adam: tests/test_nfac_family.py is 2.5 min),
 # SB3's baselines and the cost estimate (they train SB3 models or time runs).
-TESTS = [  # the quickest killers first: every mutant stops at its first failing test
-    "tests/test_rules.py",
-    "tests/test_worlds.py",
-    "tests/test_analysis_stats.py",
-    "tests/test_analysis_keynumbers.py",
+# each mutant runs the fast tests of its module and of what is built on it, quickest killers first,
+# stopping at the first failure (mutation/pytest_mutant.py finds which module a mutant is in)
+WORLDS = ["tests/test_rules.py", "tests/test_worlds.py"]
+ENGINE = [
     "tests/test_pins.py",
     "tests/test_population.py",
-    "tests/test_checkpoint.py",
-    "tests/test_training.py",
     "tests/test_agents.py",
     "tests/test_nets_rprop.py",
 ]
+STORE = ["tests/test_checkpoint.py", "tests/test_training.py"]
+ANALYSIS = ["tests/test_analysis_stats.py", "tests/test_analysis_keynumbers.py"]
+
+
+def tests_of(module: str) -> list[str]:
+    """The test files a mutant of ``module`` runs, in order."""
+    if module.startswith("analysis/"):
+        return ANALYSIS
+    if module.startswith("nfac/store/"):
+        return STORE
+    if module.startswith("envs/"):
+        return WORLDS + ENGINE + STORE
+    return ENGINE + STORE  # the engine: the worlds' tests do not run it
+
+
 # the slowest population cases (10-15 s each under load) are left out of every mutant's run
 DESELECT = "not pickled and not kw0 and not frozen"
 TIMEOUT = 300.0  # seconds per mutant: a mutant that hangs counts as killed
+PRISTINE = ".pristine"
 
 
 def tree(rev: str, paths: list[str], into: Path) -> None:
@@ -79,9 +94,12 @@ def tree(rev: str, paths: list[str], into: Path) -> None:
 
 
 def config(work: Path) -> Path:
-    tests = [t for t in TESTS if (work / t).is_file()]
-    command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider"]
-    command += ["-k", f"'{DESELECT}'", *tests]
+    """cosmic-ray's settings for the tree in ``work``, and a pristine copy of every module under
+    ``work/.pristine`` (how mutation/pytest_mutant.py tells which one is mutated)."""
+    for module in MODULES:
+        (work / PRISTINE / module).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(work / module, work / PRISTINE / module)
+    command = [sys.executable, "mutation/pytest_mutant.py"]
     path = work / "cosmic-ray.toml"
     path.write_text(
         "[cosmic-ray]\n"
