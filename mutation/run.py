@@ -5,8 +5,8 @@ cosmic-ray mutates source files in place, so the run works in a temporary copy o
 tree (``git archive``), never in the work tree. Every mutant of the modules below is listed, a
 seeded random sample of them is run (the others are marked skipped: a full run is hours on a
 shared 2-core machine), and each sampled mutant runs the fast tests of its module and of what is
-built on it (``tests_of``; mutation/pytest_mutant.py), stopping
-at the first failure. ``TESTS=<rev>`` takes the tests from another commit (the kill rate of an
+built on it (``tests_of``; mutation/pytest_mutant.py), stopping at the first failure.
+``TESTS=<rev>`` takes the tests from another commit (the kill rate of an
 older suite against the same mutants). Prints the kill rate and the surviving mutants' diffs.
 """
 

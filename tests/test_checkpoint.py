@@ -5,28 +5,20 @@ import pickle
 import zipfile
 
 import numpy as np
-import pandas as pd
 import pytest
 
-from nfac.config import EnvConfig, TrainConfig, agent_config
-from nfac.engine.population import COLUMNS, TIMES, PopulationRun
+from nfac.config import TrainConfig
+from nfac.engine.population import PopulationRun
 from nfac.store import checkpoint
 from nfac.store.checkpoint import CheckpointError
+from tests.conftest import same_results, train_config
 
 SMALL_NFAC = dict(actor_epochs=60, critic_epochs=60, fitted_iterations=3)
 
 
 def config(agent: str, world: str = "cartpole", **kw) -> TrainConfig:
     extra = SMALL_NFAC if agent == "nfac" else {}
-    exploration = "gaussian" if world == "cartpole" else "epsilon_greedy"
-    return TrainConfig(
-        env=EnvConfig(world, exploration=exploration),
-        agent=agent_config(agent, **{**extra, **kw}),
-        seed=3,
-        population=3,
-        episodes=6,
-        progress=False,
-    ).validate()
+    return train_config(agent, world, seed=3, population=3, episodes=6, **{**extra, **kw})
 
 
 @pytest.mark.parametrize(
@@ -48,8 +40,7 @@ def test_a_run_resumed_from_a_checkpoint_equals_an_uninterrupted_one(cfg, tmp_pa
     run.run(until=4)
     checkpoint.save(run, tmp_path / "b.npz")  # a second cut, from a resumed run
     got = checkpoint.load(cfg, cfg.seeds, tmp_path / "b.npz").run()
-    cols = [c for c in COLUMNS if c not in TIMES]
-    pd.testing.assert_frame_equal(got[cols], want[cols])
+    same_results(got, want)
 
 
 def test_state_an_agent_gains_later_is_saved_without_naming_it(tmp_path):

@@ -4,40 +4,29 @@ engine's promise for every one of them: a seed alone equals the same seed inside
 import math
 
 import numpy as np
-import pandas as pd
 import pytest
 import torch
 
 from envs.batched import Step
-from nfac.config import EnvConfig, TrainConfig, agent_config, compose
+from nfac.config import agent_config, compose
 from nfac.engine.agents.common import AgentSpec
 from nfac.engine.agents.nfac import NFAC
 from nfac.engine.explore import explorer
 from nfac.engine.fit import Fitting
 from nfac.engine.inputs import Inputs
 from nfac.engine.nets import MLP
-from nfac.engine.population import COLUMNS, TIMES, PopulationRun
+from nfac.engine.population import PopulationRun
 from nfac.engine.rprop import RpropState, fann_irprop_minus
-
-
-def run_config(world="acrobot", agent="nfac", seed=0, population=1, episodes=2, **kw):
-    explore = "epsilon_greedy" if world == "acrobot" else "gaussian"
-    return TrainConfig(
-        env=EnvConfig(world, exploration=explore),
-        agent=agent_config(agent, **kw),
-        seed=seed,
-        population=population,
-        episodes=episodes,
-        progress=False,
-    ).validate()
-
+from tests.conftest import same_results, train_config
 
 # --- discount over a repeat -----------------------------------------------------------------
 
 
 @pytest.mark.parametrize("discount,expected", [("per_step", 0.9**3), ("per_decision", 0.9)])
 def test_a_three_step_repeat_stores_the_discounted_sum_and_the_chosen_bootstrap(discount, expected):
-    run = PopulationRun(run_config(decision_each=3, gamma=0.9, discount=discount))
+    run = PopulationRun(
+        train_config("nfac", "acrobot", decision_each=3, gamma=0.9, discount=discount)
+    )
     rewards = iter([1.0, 2.0, 4.0])
     real_step = run.worlds.step
 
@@ -136,7 +125,9 @@ def test_the_actor_rprop_state_is_carried_into_the_next_fit_only_when_asked(keep
 
 
 def test_nfac_with_persist_keeps_the_actor_state_across_two_episodes():
-    run = PopulationRun(run_config(persist_actor_rprop=True, decision_each=20, actor_epochs=30))
+    run = PopulationRun(
+        train_config("nfac", "acrobot", persist_actor_rprop=True, decision_each=20, actor_epochs=30)
+    )
     run.run(until=1)
     after_first = run.agent.actor_fit.rprop.step[0].clone()
     assert not torch.allclose(after_first, torch.full_like(after_first, 0.1))
@@ -240,7 +231,9 @@ def test_best_selection_stops_after_more_than_10_non_improving_iterations_or_bel
 
 
 def test_cacla_per_connection_rates_divide_by_the_weights_and_halve_the_actor():
-    run = PopulationRun(run_config(agent="cacla", alpha_per_connection=True, alpha_actor=0.31))
+    run = PopulationRun(
+        train_config("cacla", "acrobot", alpha_per_connection=True, alpha_actor=0.31)
+    )
     agent = run.agent
     assert agent.actor.size == 31 and agent.critic.size == 151
     assert agent.alpha_actor == pytest.approx(0.31 / 62)
@@ -257,7 +250,7 @@ def test_inputs_are_z_scored_by_each_agents_running_statistics_and_get_the_time(
 
 
 def test_a_transitions_input_s_is_the_previous_transitions_s2():
-    run = PopulationRun(run_config(agent="cacla", standard_score=True, time_input=True))
+    run = PopulationRun(train_config("cacla", "acrobot", standard_score=True, time_input=True))
     seen = []
     run.agent.observe = lambda idx, s, u, a, r, d, s2, ab: seen.append((s.copy(), s2.copy()))
     for _ in range(3):
@@ -284,11 +277,6 @@ SWITCHES = [
 FAST = ["agent.actor_epochs=60", "agent.critic_epochs=60", "agent.fitted_iterations=4"]
 
 
-def same_runs(a: pd.DataFrame, b: pd.DataFrame) -> None:
-    cols = [c for c in COLUMNS if c not in TIMES]
-    pd.testing.assert_frame_equal(a[cols].reset_index(drop=True), b[cols].reset_index(drop=True))
-
-
 @pytest.mark.parametrize("switch", SWITCHES, ids=lambda s: ",".join(s) or "preset")
 def test_every_switch_keeps_a_seed_alone_equal_to_it_inside_a_population(switch):
     world = "cartpole" if switch.get("agent.lecun") else "acrobot"
@@ -297,7 +285,7 @@ def test_every_switch_keeps_a_seed_alone_equal_to_it_inside_a_population(switch)
     together = PopulationRun(compose("nfac", world, *base, "seed=5", "population=4", *flips))
     alone = PopulationRun(compose("nfac", world, *base, "seed=7", "population=1", *flips))
     df = together.run()
-    same_runs(df[df.seed == 7], alone.run())
+    same_results(df[df.seed == 7], alone.run())
     torch.testing.assert_close(together.agent.theta_actor[2], alone.agent.theta_actor[0])
     torch.testing.assert_close(together.agent.theta_critic[2], alone.agent.theta_critic[0])
 
@@ -311,7 +299,7 @@ def test_cacla_switches_keep_a_seed_alone_equal_to_it_inside_a_population(switch
     together = PopulationRun(compose("cacla", "cartpole", *base, "seed=5", "population=4"))
     alone = PopulationRun(compose("cacla", "cartpole", *base, "seed=7", "population=1"))
     df = together.run()
-    same_runs(df[df.seed == 7], alone.run())
+    same_results(df[df.seed == 7], alone.run())
 
 
 def test_the_original_preset_sets_every_switch_and_default_keeps_todays_behaviour():

@@ -1,14 +1,12 @@
 """The population engine: independence of agents, determinism, seed 0, divergence isolation."""
 
 import numpy as np
-import pandas as pd
 import pytest
 import torch
 
-from nfac.config import EnvConfig, TrainConfig, agent_config
-from nfac.engine.population import COLUMNS, TIMES, PopulationRun
+from nfac.engine.population import COLUMNS, PopulationRun
+from tests.conftest import same_results, train_config
 
-EXPLORATION = {"acrobot": "epsilon_greedy", "cartpole": "gaussian"}
 # small caps keep the tests fast; tolerances chosen so fits stop early at different epochs
 QUICK = dict(
     actor_epochs=300,
@@ -17,22 +15,6 @@ QUICK = dict(
     critic_tolerance=1e-4,
     actor_tolerance=1e-5,
 )
-
-
-def config(world, agent, seed, population, episodes, **agent_kw) -> TrainConfig:
-    return TrainConfig(
-        env=EnvConfig(world, exploration=EXPLORATION[world]),
-        agent=agent_config(agent, **agent_kw),
-        seed=seed,
-        population=population,
-        episodes=episodes,
-        progress=False,
-    ).validate()
-
-
-def same_runs(a: pd.DataFrame, b: pd.DataFrame) -> None:
-    cols = [c for c in COLUMNS if c not in TIMES]
-    pd.testing.assert_frame_equal(a[cols].reset_index(drop=True), b[cols].reset_index(drop=True))
 
 
 @pytest.mark.parametrize(
@@ -46,12 +28,16 @@ def same_runs(a: pd.DataFrame, b: pd.DataFrame) -> None:
 )
 def test_seed_alone_equals_seed_inside_a_population_of_8(world, agent, kw):
     episodes = 6 if agent == "nfac" else 10
-    population = PopulationRun(config(world, agent, 10, 8, episodes, **kw))
+    population = PopulationRun(
+        train_config(agent, world, seed=10, population=8, episodes=episodes, **kw)
+    )
     together = population.run()
     p = 3  # seed 13
-    alone_run = PopulationRun(config(world, agent, 13, 1, episodes, **kw))
+    alone_run = PopulationRun(
+        train_config(agent, world, seed=13, population=1, episodes=episodes, **kw)
+    )
     alone = alone_run.run()
-    same_runs(together[together.seed == 13], alone)
+    same_results(together[together.seed == 13], alone)
     assert (alone.episode == np.arange(1, episodes + 1)).all()
     if agent != "random":
         for name in ("theta_actor", "theta_critic"):
@@ -66,42 +52,51 @@ def test_seed_alone_equals_seed_inside_a_population_of_8(world, agent, kw):
 
 
 def test_rerun_is_identical():
-    a = PopulationRun(config("cartpole", "nfac", 0, 3, 4, **QUICK)).run()
-    b = PopulationRun(config("cartpole", "nfac", 0, 3, 4, **QUICK)).run()
-    same_runs(a, b)
+    a = PopulationRun(
+        train_config("nfac", "cartpole", seed=0, population=3, episodes=4, **QUICK)
+    ).run()
+    b = PopulationRun(
+        train_config("nfac", "cartpole", seed=0, population=3, episodes=4, **QUICK)
+    ).run()
+    same_results(a, b)
 
 
 def test_seed_zero_is_trained_and_distinct():
-    run = PopulationRun(config("cartpole", "cacla", 0, 2, 5)).run()
+    run = PopulationRun(train_config("cacla", "cartpole", seed=0, population=2, episodes=5)).run()
     assert sorted(run.seed.unique()) == [0, 1]
     zero, one = run[run.seed == 0], run[run.seed == 1]
     assert not np.array_equal(zero["return"].values, one["return"].values)
-    same_runs(zero, PopulationRun(config("cartpole", "cacla", 0, 1, 5)).run())
+    same_results(
+        zero,
+        PopulationRun(train_config("cacla", "cartpole", seed=0, population=1, episodes=5)).run(),
+    )
 
 
 @pytest.mark.parametrize("agent", ["nfac", "cacla"])
 def test_a_diverged_agent_is_frozen_and_does_not_disturb_the_others(agent):
     kw = QUICK if agent == "nfac" else {}
-    clean = PopulationRun(config("cartpole", agent, 20, 4, 4, **kw)).run()
-    broken = PopulationRun(config("cartpole", agent, 20, 4, 4, **kw))
+    clean = PopulationRun(
+        train_config(agent, "cartpole", seed=20, population=4, episodes=4, **kw)
+    ).run()
+    broken = PopulationRun(train_config(agent, "cartpole", seed=20, population=4, episodes=4, **kw))
     broken.agent.theta_critic[1] = float("nan")  # seed 21's critic is poisoned
     result = broken.run()
     bad = result[result.seed == 21]
     assert bad.diverged.iloc[-1] and len(bad) < 4  # frozen, no further episodes
     assert not bad.goal.iloc[-1]  # an episode cut short by divergence is not a success
     assert torch.isfinite(broken.agent.theta_actor[[0, 2, 3]]).all()
-    same_runs(result[result.seed != 21], clean[clean.seed != 21])
+    same_results(result[result.seed != 21], clean[clean.seed != 21])
     assert not result[result.seed != 21].diverged.any()
 
 
 def test_results_have_the_schema_and_best_so_far():
-    df = PopulationRun(config("cartpole", "random", 5, 3, 12)).run()
+    df = PopulationRun(train_config("random", "cartpole", seed=5, population=3, episodes=12)).run()
     assert list(df.columns) == COLUMNS
     assert df.episode.min() == 1 and df.episode.max() == 12
     for _, run in df.groupby("seed"):
         np.testing.assert_array_equal(run.best.values, np.maximum.accumulate(run.steps.values))
         assert (run.goal == (run.steps == 500)).all()
-    acro = PopulationRun(config("acrobot", "random", 5, 2, 3)).run()
+    acro = PopulationRun(train_config("random", "acrobot", seed=5, population=2, episodes=3)).run()
     for _, run in acro.groupby("seed"):
         np.testing.assert_array_equal(run.best.values, np.minimum.accumulate(run.steps.values))
 
@@ -111,8 +106,10 @@ def test_a_run_cut_pickled_and_resumed_equals_an_uninterrupted_one(agent):
     import pickle
 
     kw = QUICK if agent == "nfac" else {}
-    whole = PopulationRun(config("cartpole", agent, 7, 4, 6, **kw)).run()
-    run = PopulationRun(config("cartpole", agent, 7, 4, 6, **kw))
+    whole = PopulationRun(
+        train_config(agent, "cartpole", seed=7, population=4, episodes=6, **kw)
+    ).run()
+    run = PopulationRun(train_config(agent, "cartpole", seed=7, population=4, episodes=6, **kw))
     run.run(until=2)
     assert not run.finished
     run = pickle.loads(pickle.dumps(run))  # the whole state; checkpoints: tests/test_checkpoint.py
@@ -120,4 +117,4 @@ def test_a_run_cut_pickled_and_resumed_equals_an_uninterrupted_one(agent):
     run = pickle.loads(pickle.dumps(run))
     resumed = run.run()
     assert run.finished
-    same_runs(resumed, whole)
+    same_results(resumed, whole)
