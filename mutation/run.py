@@ -58,12 +58,17 @@ MODULES = [
 # stopping at the first failure (mutation/pytest_mutant.py finds which module a mutant is in)
 WORLDS = ["tests/test_rules.py", "tests/test_worlds.py"]
 ENGINE = [
-    "tests/test_pins.py",
-    "tests/test_population.py",
     "tests/test_agents.py",
+    "tests/test_inputs.py",
+    "tests/test_population.py",
     "tests/test_nets_rprop.py",
 ]
-STORE = ["tests/test_checkpoint.py", "tests/test_training.py"]
+STORE = [
+    "tests/test_results_store.py",
+    "tests/test_policy.py",
+    "tests/test_checkpoint.py",
+    "tests/test_training.py",
+]
 ANALYSIS = ["tests/test_analysis_stats.py", "tests/test_analysis_keynumbers.py"]
 
 

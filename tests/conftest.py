@@ -40,17 +40,20 @@ def train_config(
     seed: int = 0,
     population: int = 1,
     episodes: int = 2,
+    steps: int | None = None,
     exploration: str = "",
     **agent_settings,
 ) -> TrainConfig:
-    """A validated config of ``population`` seeds from ``seed``, no progress bar; ``exploration``
-    "" is the world's own (envs/tasks.py), ``agent_settings`` override the agent's defaults."""
+    """A validated config of ``population`` seeds from ``seed``, no progress bar; ``steps`` a
+    step budget per seed, ``exploration`` "" the world's own (envs/tasks.py); ``agent_settings``
+    override the agent's defaults."""
     return TrainConfig(
         env=EnvConfig(world, exploration=exploration),
         agent=agent_config(agent, **agent_settings),
         seed=seed,
         population=population,
         episodes=episodes,
+        steps=steps,
         progress=False,
     ).validate()
 

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import matplotlib.image
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
@@ -192,3 +193,14 @@ def test_the_report_says_which_preset_ran_and_where_paper_and_code_disagree(tmp_
     assert "preset=original: the authors' original code" in text
     assert "preset=default: this platform's own defaults" in text
     assert "eq. 5" in text and "actor_on_nonpositive=false" in text
+
+
+def test_figure2_draws_its_curves(tmp_path):
+    frames = [
+        run_frame("nfac", "acrobot", seed, first_success_steps(60, first, 300, "acrobot"))
+        for seed, first in enumerate((10, 20, 30, 40))
+    ]
+    png = next(p for p in figure2(check_frame(pd.concat(frames)), tmp_path) if p.suffix == ".png")
+    image = matplotlib.image.imread(png)[..., :3]
+    colored = (image.max(axis=2) - image.min(axis=2)) > 0.25  # not white, grey or black
+    assert colored.sum() > 500  # the median line and the quartile band

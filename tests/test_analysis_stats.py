@@ -79,3 +79,20 @@ def test_tables_over_runs() -> None:
     assert health.loc["cacla", ["runs", "diverged", "first_divergence"]].tolist() == [4, 1, 40]
     assert health.loc["cacla", ["never_reached_goal", "shorter_than_longest"]].tolist() == [4, 1]
     assert health.loc["nfac", ["diverged", "never_reached_goal"]].tolist() == [0, 0]
+
+
+def test_bootstrap_defaults_are_scipys_percentile_interval_of_the_median() -> None:
+    x = np.random.default_rng(0).exponential(size=15)
+    want = stats.bootstrap(
+        (x,), np.median, confidence_level=0.95, n_resamples=2000, method="percentile",
+        vectorized=True, rng=np.random.default_rng(5),
+    ).confidence_interval  # fmt: skip
+    assert bootstrap_ci(x, seed=5) == (want.low, want.high)
+    narrow = bootstrap_ci(x, confidence=0.5, seed=5)
+    assert want.low < narrow[0] < narrow[1] < want.high
+
+
+def test_a12_counts_ties_as_half_over_every_pair() -> None:
+    # pairs (x, y): 3 wins, 2 ties, 1 loss of 6 -> (3 + 0.5 * 2) / 6
+    assert a12([1, 2, 3], [1, 2]) == pytest.approx((3 + 0.5 * 2) / 6)
+    assert a12([2.0], [1.0, 2.0, 3.0]) == pytest.approx(0.5)

@@ -20,11 +20,12 @@ import nfac.cli.campaign  # noqa: F401  (registers conf/campaign.yaml's root sch
 from analysis.load import load_store
 from nfac.campaign import Campaign, CampaignError, define, run_campaign
 from nfac.campaign import worker as workers
-from nfac.config import AGENTS, EnvConfig, TrainConfig, agent_config, from_dict
-from nfac.engine.population import COLUMNS, TIMES, PopulationRun
+from nfac.config import AGENTS, TrainConfig, from_dict
+from nfac.engine.population import PopulationRun
+from tests.conftest import same_results, train_config
 
 CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
-TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
+KEY = ["agent", "env", "seed", "episode"]  # a campaign's rows come in any order
 DEFINITIONS = Path(__file__).resolve().parents[1] / "sweeps" / "campaign"
 SMALL_NFAC = dict(actor_epochs=100, critic_epochs=100, fitted_iterations=3)
 # the quick campaign's own overrides replaced by small NFAC caps
@@ -42,12 +43,6 @@ TINY = [
     "progress=false",
     *NFAC_CAPS,
 ]
-
-
-def nfac_campaign(*args, cwd, timeout=300):
-    return subprocess.run(
-        [*CAMPAIGN, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout
-    )
 
 
 def still_running(procs: list[psutil.Process], timeout: float) -> list[psutil.Process]:
@@ -68,14 +63,7 @@ def still_running(procs: list[psutil.Process], timeout: float) -> list[psutil.Pr
 
 def cfg(agent, episodes, seeds=4, **kw) -> TrainConfig:
     agent_kw = SMALL_NFAC if agent == "nfac" else {}
-    return TrainConfig(
-        env=EnvConfig("cartpole", exploration="gaussian"),
-        agent=agent_config(agent, **{**agent_kw, **kw}),
-        seed=0,
-        population=seeds,
-        episodes=episodes,
-        progress=False,
-    )
+    return train_config(agent, population=seeds, episodes=episodes, **{**agent_kw, **kw})
 
 
 def reference(*configs: TrainConfig) -> pd.DataFrame:
@@ -92,16 +80,6 @@ def manifest_reference(out) -> pd.DataFrame:
 
 def results(out) -> pd.DataFrame:
     return pd.concat([pd.read_parquet(p) for p in sorted((out / "chunks").glob("*.parquet"))])
-
-
-def same_rows(got: pd.DataFrame, want: pd.DataFrame) -> None:
-    """Same rows, none missing, none duplicated, identical values (wall time aside)."""
-    key = ["agent", "env", "seed", "episode"]
-    cols = [c for c in COLUMNS if c not in TIMES]
-    assert not got.duplicated(key).any()
-    got = got[cols].sort_values(key, ignore_index=True)
-    want = want[cols].sort_values(key, ignore_index=True)
-    pd.testing.assert_frame_equal(got, want)
 
 
 def test_chunks_cover_every_seed_once_and_seed_zero():
@@ -193,9 +171,9 @@ def test_bad_definitions_are_one_line_errors(change, message):
     assert message in str(e.value) and "\n" not in str(e.value)
 
 
-def test_tiny_campaign_end_to_end_with_two_workers(tmp_path):
+def test_tiny_campaign_end_to_end_with_two_workers(tmp_path, cli):
     out = tmp_path / "c"
-    proc = nfac_campaign(*TINY, "workers=2", f"out={out}", cwd=tmp_path)
+    proc = cli("nfac-campaign", *TINY, "workers=2", f"out={out}", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "loky, 2 processes" in proc.stdout
     chunks = ["cacla-cartpole-000-001", "cacla-cartpole-002-003", "nfac-cartpole-000-001"]
@@ -204,7 +182,8 @@ def test_tiny_campaign_end_to_end_with_two_workers(tmp_path):
     # each chunk's final actors, for nfac-video, beside the results (chunks/ stays a dataset)
     assert sorted(p.name for p in (out / "policies").iterdir()) == [f"{c}.npz" for c in chunks]
     assert len(pd.read_parquet(out / "chunks")) == 4 * 2 * 6
-    same_rows(results(out), manifest_reference(out))  # chunks of 2 seeds == populations of 4
+    # chunks of 2 seeds == populations of 4
+    same_results(results(out), manifest_reference(out), key=KEY)
     assert not list((out / "checkpoints").iterdir())  # dropped once the Parquet is written
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["seeds"] == [0, 1, 2, 3] and len(manifest["config_hash"]) == 64
@@ -215,13 +194,13 @@ def test_tiny_campaign_end_to_end_with_two_workers(tmp_path):
     store = load_store(out)  # the analysis reads the campaign directory as it is
     assert len(store.frame) == 4 * 2 * 6 and len(store.manifests) == 1
     # a rerun skips what is complete
-    again = nfac_campaign(*TINY, "backend=sequential", f"out={out}", cwd=tmp_path)
+    again = cli("nfac-campaign", *TINY, "backend=sequential", f"out={out}", cwd=tmp_path)
     assert again.returncode == 0, again.stderr
     assert "4 chunks (4 done, 0 resuming" in again.stdout
     assert len(json.loads((out / "manifest.json").read_text())["sessions"]) == 2
 
 
-def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
+def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path, cli):
     # long enough that a chunk cannot end between its first checkpoint and the kill, however
     # busy the machine: an orphaned worker stops at its next checkpoint, leaving it to resume
     episodes = 200
@@ -263,10 +242,10 @@ def test_sigkill_then_rerun_equals_an_uninterrupted_campaign(tmp_path):
     assert proc.returncode == -signal.SIGKILL
     assert len(loky) == 2 and not alive
     assert finished < 2  # it was killed mid-campaign
-    rerun = nfac_campaign(*args, cwd=tmp_path)
+    rerun = cli("nfac-campaign", *args, cwd=tmp_path)
     assert rerun.returncode == 0, rerun.stderr
     assert "resumed at episode" in rerun.stdout
-    same_rows(results(out), manifest_reference(out))
+    same_results(results(out), manifest_reference(out), key=KEY)
     assert not list((out / "checkpoints").iterdir())
     assert not list(out.rglob("*.tmp"))
 
@@ -288,10 +267,10 @@ def test_dask_local_cluster_gives_the_same_results_as_loky(tmp_path):
         campaign, tmp_path / "d", backend_name="dask", workers=2, progress=False
     )
     assert failures == []
-    same_rows(results(tmp_path / "d"), reference(*configs))
+    same_results(results(tmp_path / "d"), reference(*configs), key=KEY)
 
 
-def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
+def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path, cli):
     out = tmp_path / "c"
     first = Campaign.of("t", [cfg("random", 3)], chunk_size=2)
     assert run_campaign(first, out, backend_name="sequential", progress=False) == []
@@ -307,7 +286,7 @@ def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
         "backend=sequential",
         f"out={out}",
     ]
-    proc = nfac_campaign(*args, cwd=tmp_path)
+    proc = cli("nfac-campaign", *args, cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1, proc.stderr
@@ -321,7 +300,7 @@ def test_a_changed_config_is_refused_on_resume_unless_fresh(tmp_path):
     assert set(results(out).episode) == {1, 2, 3, 4, 5}
 
 
-def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
+def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path, cli):
     out = tmp_path / "c"
     # a real failure inside one worker: its checkpoint cannot be written over a directory
     (out / "checkpoints" / "random-cartpole-000-001.npz").mkdir(parents=True)
@@ -336,7 +315,7 @@ def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
         "progress=false",
         f"out={out}",
     ]
-    proc = nfac_campaign(*args, cwd=tmp_path)
+    proc = cli("nfac-campaign", *args, cwd=tmp_path)
     assert proc.returncode == 1
     assert "1 chunk(s) failed" in proc.stderr
     assert "random-cartpole-000-001 (seeds 0-1): IsADirectoryError" in proc.stderr
@@ -345,13 +324,13 @@ def test_a_failing_chunk_is_reported_and_the_others_go_on(tmp_path):
     done = sorted(p.name for p in (out / "chunks").glob("*.parquet"))
     assert done == ["random-cartpole-002-003.parquet", "random-cartpole-004-005.parquet"]
     (out / "checkpoints" / "random-cartpole-000-001.npz").rmdir()  # fixed: a rerun retries it
-    again = nfac_campaign(*args, cwd=tmp_path)
+    again = cli("nfac-campaign", *args, cwd=tmp_path)
     assert again.returncode == 0, again.stderr
     assert "3 chunks (2 done" in again.stdout
     assert not (out / "errors" / "random-cartpole-000-001.txt").exists()
 
 
-def test_bad_runner_settings_are_one_line_errors(tmp_path):
+def test_bad_runner_settings_are_one_line_errors(tmp_path, cli):
     campaign = Campaign.of("t", [cfg("random", 1)])
     for kw, message in (
         ({"backend_name": "spark"}, "invalid backend='spark': must be one of loky, dask"),
@@ -361,31 +340,26 @@ def test_bad_runner_settings_are_one_line_errors(tmp_path):
         with pytest.raises(CampaignError, match=message):
             run_campaign(campaign, tmp_path / "c", **kw)
     assert not (tmp_path / "c").exists()  # refused before touching the directory
-    proc = nfac_campaign("campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
+    proc = cli("nfac-campaign", "campaign=nope", f"out={tmp_path / 'c'}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     shipped = ", ".join(sorted(p.stem for p in DEFINITIONS.glob("*.yaml")))  # every one, sorted
     assert len(lines) == 1 and f"choose one of {shipped}" in lines[0], proc.stderr
 
 
-def test_train_multirun_on_the_joblib_launcher(tmp_path):
-    proc = subprocess.run(
-        [
-            *TRAIN,
-            "-m",
-            "hydra/launcher=joblib",
-            "hydra.launcher.n_jobs=2",
-            "env=acrobot,cartpole",
-            "agent=random",
-            "population=1",
-            "episodes=1",
-            "progress=false",
-            f"hydra.sweep.dir={tmp_path / 'm'}",
-        ],
+def test_train_multirun_on_the_joblib_launcher(tmp_path, cli):
+    proc = cli(
+        "nfac-train",
+        "-m",
+        "hydra/launcher=joblib",
+        "hydra.launcher.n_jobs=2",
+        "env=acrobot,cartpole",
+        "agent=random",
+        "population=1",
+        "episodes=1",
+        "progress=false",
+        f"hydra.sweep.dir={tmp_path / 'm'}",
         cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
     )
     assert proc.returncode == 0, proc.stderr
     assert len(list((tmp_path / "m").glob("*/results.parquet"))) == 2

@@ -2,18 +2,14 @@
 user's key, and a campaign grows by more seeds without fresh=true, old chunks untouched."""
 
 import json
-import subprocess
-import sys
 
 import pandas as pd
 import pytest
 
 from nfac.campaign import Campaign, CampaignError, run_campaign
 from nfac.campaign.directory import explain, growth
-from nfac.config import EnvConfig, TrainConfig, agent_config
-from nfac.engine.population import COLUMNS, TIMES
+from tests.conftest import same_results, train_config
 
-CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 TINY = [
     "campaign=quick",
     "preset=default",  # the dataclass defaults the reference configs hold
@@ -26,18 +22,8 @@ TINY = [
 ]
 
 
-def nfac_campaign(*args, cwd):
-    return subprocess.run([*CAMPAIGN, *args], cwd=cwd, capture_output=True, text=True, timeout=300)
-
-
 def campaign(seeds: int, agent: str = "cacla", episodes: int = 3) -> Campaign:
-    cfg = TrainConfig(
-        env=EnvConfig("cartpole", exploration="gaussian"),
-        agent=agent_config(agent),
-        population=seeds,
-        episodes=episodes,
-        progress=False,
-    )
+    cfg = train_config(agent, population=seeds, episodes=episodes)
     return Campaign.of("grow", [cfg], chunk_size=2)
 
 
@@ -46,13 +32,11 @@ def chunk_bytes(out) -> dict[str, bytes]:
 
 
 def rows(out) -> pd.DataFrame:
-    df = pd.read_parquet(out / "chunks")
-    cols = [c for c in COLUMNS if c not in TIMES]
-    return df[cols].sort_values(["seed", "episode"], ignore_index=True)
+    return pd.read_parquet(out / "chunks")
 
 
-def test_multirun_gives_each_point_its_own_directory(tmp_path):
-    proc = nfac_campaign("-m", *TINY, "campaign.seeds=1,2", cwd=tmp_path)
+def test_multirun_gives_each_point_its_own_directory(tmp_path, cli):
+    proc = cli("nfac-campaign", "-m", *TINY, "campaign.seeds=1,2", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     points = sorted(p for p in (tmp_path / "multirun").glob("campaign/quick/*/*") if p.is_dir())
     assert [p.name.split("-")[0] for p in points] == ["0", "1"]
@@ -87,7 +71,7 @@ def test_a_campaign_grows_by_more_seeds_and_keeps_its_old_chunks(tmp_path):
     # the grown campaign's results are those of a campaign that had 6 seeds from the start
     fresh = tmp_path / "fresh"
     assert run_campaign(campaign(6), fresh, backend_name="sequential", progress=False) == []
-    pd.testing.assert_frame_equal(rows(out), rows(fresh))
+    same_results(rows(out), rows(fresh), key=["seed", "episode"])
 
 
 def test_shrinking_or_other_changes_are_refused_in_the_users_terms(tmp_path):
@@ -99,13 +83,13 @@ def test_shrinking_or_other_changes_are_refused_in_the_users_terms(tmp_path):
         run_campaign(campaign(6, episodes=4), out, backend_name="sequential", progress=False)
 
 
-def test_the_cli_grows_a_campaign_and_names_campaign_seeds(tmp_path):
+def test_the_cli_grows_a_campaign_and_names_campaign_seeds(tmp_path, cli):
     out = f"out={tmp_path / 'c'}"
-    assert nfac_campaign(*TINY, "campaign.seeds=2", out, cwd=tmp_path).returncode == 0
-    grown = nfac_campaign(*TINY, "campaign.seeds=3", out, cwd=tmp_path)
+    assert cli("nfac-campaign", *TINY, "campaign.seeds=2", out, cwd=tmp_path).returncode == 0
+    grown = cli("nfac-campaign", *TINY, "campaign.seeds=3", out, cwd=tmp_path)
     assert grown.returncode == 0, grown.stderr
     assert "grows from 2 to 3 seeds" in grown.stdout
-    shrunk = nfac_campaign(*TINY, "campaign.seeds=1", out, cwd=tmp_path)
+    shrunk = cli("nfac-campaign", *TINY, "campaign.seeds=1", out, cwd=tmp_path)
     lines = shrunk.stderr.strip().splitlines()
     assert shrunk.returncode == 2 and len(lines) == 1
     assert "campaign.seeds changed from 3 to 1" in lines[0] and "runs." not in lines[0]

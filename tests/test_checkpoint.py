@@ -6,6 +6,7 @@ import zipfile
 
 import numpy as np
 import pytest
+import torch
 
 from nfac.config import TrainConfig
 from nfac.engine.population import PopulationRun
@@ -112,3 +113,26 @@ def test_a_truncated_checkpoint_is_refused(tmp_path):
     (tmp_path / "t.npz").write_bytes(data[: len(data) // 2])
     with pytest.raises(CheckpointError):
         checkpoint.load(cfg, cfg.seeds, tmp_path / "t.npz")
+
+
+class Views:
+    """Two names for one tensor and for one array, as an engine object may hold them."""
+
+    def __init__(self) -> None:
+        self.theta = torch.zeros(2, 3, dtype=torch.float64)
+        self.theta_too = self.theta
+        self.stats = np.zeros(4)
+        self.stats_too = self.stats
+
+
+def test_loading_fills_the_fresh_objects_arrays_in_place_so_aliases_stay_aliases():
+    saved = Views()
+    saved.theta += 1.5
+    saved.stats += 2.0
+    saver = checkpoint._Saver()
+    tree = saver.tree(saved)
+    fresh = Views()
+    theta, stats = fresh.theta, fresh.stats
+    checkpoint._Loader(saver.arrays).into(fresh, tree)
+    assert fresh.theta is theta and fresh.theta_too is theta and (theta == 1.5).all()
+    assert fresh.stats is stats and fresh.stats_too is stats and (stats == 2.0).all()

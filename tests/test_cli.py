@@ -1,24 +1,17 @@
 """``nfac-train`` end to end: results and provenance on disk, one-line errors for bad input."""
 
 import json
-import subprocess
-import sys
 
 import pandas as pd
 import pytest
 
 from nfac.config import ConfigError, from_dict
 
-TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
 
-
-def nfac_train(*args, cwd):
-    return subprocess.run([*TRAIN, *args], cwd=cwd, capture_output=True, text=True, timeout=300)
-
-
-def test_train_writes_results_config_and_provenance(tmp_path):
+def test_train_writes_results_config_and_provenance(tmp_path, cli):
     out = tmp_path / "run"
-    proc = nfac_train(
+    proc = cli(
+        "nfac-train",
         "env=cartpole",
         "agent=cacla",
         "seed=0",
@@ -53,8 +46,8 @@ def test_train_writes_results_config_and_provenance(tmp_path):
         ("+agent.alpha=3", "unknown setting agent.alpha"),
     ],
 )
-def test_invalid_values_are_one_line_errors(tmp_path, override, message):
-    proc = nfac_train(override, f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+def test_invalid_values_are_one_line_errors(tmp_path, override, message, cli):
+    proc = cli("nfac-train", override, f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], proc.stderr

@@ -1,8 +1,6 @@
 """What a Hydra user expects of the commands: help with examples and keys, completion without
 internal groups, the command's job name and its log file, and no bar frames in a piped log."""
 
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -12,23 +10,6 @@ from nfac.cli.completion import run as run_completing
 from nfac.progress import PolledBar, Progress
 from nfac.store.policy import load
 
-COMMANDS = {
-    "nfac-train": "from nfac.cli.train import main; main()",
-    "nfac-tune": "from nfac.cli.tune import main; main()",
-    "nfac-campaign": "from nfac.cli.campaign import main; main()",
-}
-
-
-def command(prog, *args, cwd, env=None):
-    return subprocess.run(
-        [sys.executable, "-c", COMMANDS[prog], *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=env,
-    )
-
 
 @pytest.mark.parametrize(
     "prog,keys",
@@ -37,8 +18,8 @@ def command(prog, *args, cwd, env=None):
         ("nfac-tune", ["trials=12", "storage=sqlite", "workers=1", "export=out", "pruner.name"]),
     ],
 )
-def test_help_has_examples_and_a_line_per_key(tmp_path, prog, keys):
-    proc = command(prog, "--help", cwd=tmp_path)
+def test_help_has_examples_and_a_line_per_key(tmp_path, prog, keys, cli):
+    proc = cli(prog, "--help", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     text = proc.stdout
     assert text.startswith(f"{prog}: ") and "powered by Hydra" not in text
@@ -48,8 +29,8 @@ def test_help_has_examples_and_a_line_per_key(tmp_path, prog, keys):
     assert f'eval "$({prog} -sc install=bash)"' in text
 
 
-def test_campaign_help_names_every_shipped_definition(tmp_path):
-    proc = command("nfac-campaign", "--help", cwd=tmp_path)
+def test_campaign_help_names_every_shipped_definition(tmp_path, cli):
+    proc = cli("nfac-campaign", "--help", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     listed = proc.stdout.split("Campaigns (campaign=NAME):")[1].split("defined in")[0]
     names = {w.strip(",") for w in listed.split()}
@@ -60,9 +41,9 @@ def test_campaign_help_names_every_shipped_definition(tmp_path):
 
 
 @pytest.mark.parametrize("prog", ["nfac-train", "nfac-campaign"])
-def test_completion_offers_no_internal_groups(tmp_path, prog):
+def test_completion_offers_no_internal_groups(tmp_path, prog, cli):
     env = {"COMP_LINE": f"{prog} ", "PATH": "/usr/bin:/bin"}
-    proc = command(prog, "-sc", "query=bash", cwd=tmp_path, env=env)
+    proc = cli(prog, "-sc", "query=bash", cwd=tmp_path, env=env)
     words = proc.stdout.split()
     assert proc.returncode == 0 and words, proc.stderr
     assert not [w for w in words if w.startswith(("per_world", "preset_agent"))], words
@@ -77,9 +58,9 @@ def test_completion_filter_leaves_other_commands_alone(capsys):
     assert capsys.readouterr().out.split() == ["per_world=", "stays"]
 
 
-def test_piped_train_has_no_bar_frames_and_its_log_file_holds_the_summary(tmp_path):
+def test_piped_train_has_no_bar_frames_and_its_log_file_holds_the_summary(tmp_path, cli):
     out = tmp_path / "run"
-    proc = command(
+    proc = cli(
         "nfac-train",
         "env=cartpole",
         "agent=cacla",

@@ -1,16 +1,11 @@
 """``estimate=true`` before a campaign or a study: a projection from a measured sample (or from
 the study's own finished trials), printed, and nothing written."""
 
-import subprocess
-import sys
-
 import optuna
 from optuna.trial import TrialState
 
 from nfac.tune.estimate import study_cost
 
-CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
-TUNE = [sys.executable, "-c", "from nfac.cli.tune import main; main()"]
 TINY_CAMPAIGN = [
     "campaign.agents=[nfac,cacla]",
     "campaign.worlds=[cartpole]",
@@ -36,16 +31,12 @@ TINY_STUDY = [
 ]
 
 
-def run(command: list[str], *args: str, cwd) -> subprocess.CompletedProcess:
-    return subprocess.run([*command, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
-
-
 def files(root) -> list[str]:
     return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
 
 
-def test_a_campaign_estimate_samples_every_run_and_writes_nothing(tmp_path):
-    proc = run(CAMPAIGN, *TINY_CAMPAIGN, "out=c", "estimate=true", cwd=tmp_path)
+def test_a_campaign_estimate_samples_every_run_and_writes_nothing(tmp_path, cli):
+    proc = cli("nfac-campaign", *TINY_CAMPAIGN, "out=c", "estimate=true", cwd=tmp_path, timeout=600)
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[0].startswith("nfac-campaign: campaign ") and "2 runs x 4 seeds" in lines[0]
@@ -55,8 +46,8 @@ def test_a_campaign_estimate_samples_every_run_and_writes_nothing(tmp_path):
     assert files(tmp_path) == []  # no campaign directory, no Hydra record
 
 
-def test_a_new_studys_estimate_samples_its_baseline_and_writes_nothing(tmp_path):
-    proc = run(TUNE, *TINY_STUDY, "out=t", "estimate=true", cwd=tmp_path)
+def test_a_new_studys_estimate_samples_its_baseline_and_writes_nothing(tmp_path, cli):
+    proc = cli("nfac-tune", *TINY_STUDY, "out=t", "estimate=true", cwd=tmp_path, timeout=600)
     assert proc.returncode == 0, proc.stderr
     out = proc.stdout
     assert "a new study: no trial has run" in out and "sampled: baseline: episodes 1-" in out
@@ -64,11 +55,11 @@ def test_a_new_studys_estimate_samples_its_baseline_and_writes_nothing(tmp_path)
     assert files(tmp_path) == []  # the SQLite file is not created
 
 
-def test_a_studys_estimate_uses_its_finished_trials(tmp_path):
-    run_proc = run(TUNE, *TINY_STUDY, "out=t", "trials=4", cwd=tmp_path)
+def test_a_studys_estimate_uses_its_finished_trials(tmp_path, cli):
+    run_proc = cli("nfac-tune", *TINY_STUDY, "out=t", "trials=4", cwd=tmp_path, timeout=600)
     assert run_proc.returncode == 0, run_proc.stderr
     before = {p: p.stat().st_mtime_ns for p in tmp_path.rglob("*") if p.is_file()}
-    proc = run(TUNE, *TINY_STUDY, "out=t", "estimate=true", cwd=tmp_path)
+    proc = cli("nfac-tune", *TINY_STUDY, "out=t", "estimate=true", cwd=tmp_path, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert "done: 4 of 6 trials: " in proc.stdout
     assert "to run: 2 trial(s)" in proc.stdout and "finished trials" in proc.stdout
@@ -77,8 +68,16 @@ def test_a_studys_estimate_uses_its_finished_trials(tmp_path):
     assert after == before
 
 
-def test_a_bad_estimate_budget_is_a_one_line_error(tmp_path):
-    proc = run(TUNE, *TINY_STUDY, "out=t", "estimate=true", "estimate_budget=-1", cwd=tmp_path)
+def test_a_bad_estimate_budget_is_a_one_line_error(tmp_path, cli):
+    proc = cli(
+        "nfac-tune",
+        *TINY_STUDY,
+        "out=t",
+        "estimate=true",
+        "estimate_budget=-1",
+        cwd=tmp_path,
+        timeout=600,
+    )
     assert proc.returncode != 0 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert "estimate_budget" in proc.stderr and files(tmp_path) == []
 

@@ -5,7 +5,6 @@ the command line and the report."""
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
@@ -160,12 +159,6 @@ def test_the_engines_agents_refuse_a_task_with_several_actions():
         compose("cacla", "gym", "env.id=Hopper-v5")
 
 
-def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [str(BIN / "nfac-train"), *args], cwd=cwd, capture_output=True, text=True, timeout=300
-    )
-
-
 @pytest.mark.parametrize(
     "args, words",
     [
@@ -174,19 +167,19 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
         (["env=gym", "env.id=Hopper-v5", "agent=nfac"], "use agent=sac, td3 or ppo"),
     ],
 )
-def test_bad_tasks_on_the_command_line_are_one_line_and_write_nothing(tmp_path, args, words):
+def test_bad_tasks_on_the_command_line_are_one_line_and_write_nothing(tmp_path, args, words, cli):
     out = tmp_path / "run"
-    done = _cli(*args, f"hydra.run.dir={out}", cwd=tmp_path)
+    done = cli("nfac-train", *args, f"hydra.run.dir={out}", cwd=tmp_path)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("nfac-train: error: ") and words in lines[0]
     assert not out.exists()
 
 
-def test_nfac_train_on_a_task_and_its_report(tmp_path):
+def test_nfac_train_on_a_task_and_its_report(tmp_path, cli):
     out = tmp_path / "run"
     args = ["env=gym", "env.id=Pendulum-v1", "agent=random", "population=2", "episodes=3"]
-    done = _cli(*args, "progress=false", f"hydra.run.dir={out}", cwd=tmp_path)
+    done = cli("nfac-train", *args, "progress=false", f"hydra.run.dir={out}", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     record = json.loads((out / "manifest.json").read_text())
     assert record["worlds"]["Pendulum-v1"] == {
@@ -202,12 +195,7 @@ def test_nfac_train_on_a_task_and_its_report(tmp_path):
     assert set(frame.env) == {"pendulum-v1"} and len(frame) == 6
     assert frame["best"].dtype == float
     assert (frame.groupby("seed")["measure"].cummax() == frame["best"]).all()
-    report = subprocess.run(
-        [str(BIN / "nfac-report"), str(out), "-o", str(tmp_path / "report")],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    report = cli("nfac-report", str(out), "-o", str(tmp_path / "report"), cwd=tmp_path)
     assert report.returncode == 0, report.stderr
     text = (tmp_path / "report" / "report.md").read_text()
     assert "Pendulum-v1 (higher is better)" in text or "running maximum on Pendulum-v1" in text

@@ -6,7 +6,6 @@ import itertools
 import pickle
 
 import numpy as np
-import pandas as pd
 import pytest
 import torch
 
@@ -16,7 +15,8 @@ from nfac.engine import kernel
 from nfac.engine.fit import Fitting, outputs, resolve_backend
 from nfac.engine.kernel import AVAILABLE
 from nfac.engine.nets import MLP
-from nfac.engine.population import COLUMNS, TIMES, PopulationRun
+from nfac.engine.population import PopulationRun
+from tests.conftest import same_results
 
 needs_numba = pytest.mark.skipif(not AVAILABLE, reason="numba is not installed")
 
@@ -131,13 +131,6 @@ def test_a_fit_does_not_depend_on_the_other_agents_or_the_threads(layout):
         assert torch.equal(many.rprop.step[2], alone.rprop.step[2])
 
 
-def exact(a: pd.DataFrame, b: pd.DataFrame) -> None:
-    cols = [c for c in COLUMNS if c not in TIMES]
-    pd.testing.assert_frame_equal(
-        a[cols].reset_index(drop=True), b[cols].reset_index(drop=True), check_exact=True
-    )
-
-
 BASE = [
     "preset=original",
     "episodes=3",
@@ -156,7 +149,7 @@ def test_a_seed_alone_equals_it_in_a_population_bit_for_bit(world):
     together = PopulationRun(compose("nfac", world, *BASE, "seed=5", "population=4", "threads=2"))
     alone = PopulationRun(compose("nfac", world, *BASE, "seed=7", "population=1"))
     df = together.run()
-    exact(df[df.seed == 7], alone.run())
+    same_results(df[df.seed == 7], alone.run())
     assert torch.equal(together.agent.theta_actor[2], alone.agent.theta_actor[0])
     assert torch.equal(together.agent.theta_critic[2], alone.agent.theta_critic[0])
 
@@ -169,7 +162,7 @@ def test_a_cacla_seed_alone_equals_it_in_a_population_bit_for_bit(world):
     together = PopulationRun(compose("cacla", world, *case, "seed=5", "population=4"))
     alone = PopulationRun(compose("cacla", world, *case, "seed=7", "population=1"))
     df = together.run()
-    exact(df[df.seed == 7], alone.run())
+    same_results(df[df.seed == 7], alone.run())
     assert torch.equal(together.agent.theta_actor[2], alone.agent.theta_actor[0])
     assert torch.equal(together.agent.theta_critic[2], alone.agent.theta_critic[0])
 
@@ -181,7 +174,7 @@ def test_a_run_pickles_without_compiled_objects_and_resumes_identically():
     run.run(until=1)
     state = pickle.dumps(run)
     assert b"numba.core" not in state and b"Dispatcher" not in state and b"concurrent" not in state
-    exact(pickle.loads(state).run(), whole)
+    same_results(pickle.loads(state).run(), whole)
 
 
 @needs_numba

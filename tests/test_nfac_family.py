@@ -6,8 +6,6 @@ campaign, and the analysis reads them."""
 import dataclasses
 import importlib
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
@@ -18,7 +16,7 @@ from analysis import load_results
 from analysis.spec import display_name
 from nfac.config import compose
 from nfac.engine.episodes import EpisodeStore
-from nfac.engine.population import COLUMNS, TIMES, PopulationRun
+from nfac.engine.population import TIMES, PopulationRun
 from nfac.engine.traces import (
     behaviour_density,
     lambda_returns,
@@ -26,12 +24,11 @@ from nfac.engine.traces import (
     truncated_gaussian_density,
 )
 from nfac.tune.space import load_space
+from tests.conftest import same_results
 
 QUICK = ("agent.actor_epochs=100", "agent.critic_epochs=100", "agent.fitted_iterations=3")
 SMALL = ("agent.actor_epochs=50", "agent.critic_epochs=50", "agent.fitted_iterations=3")
 BACKENDS = ("numba", "torch")
-TRAIN = [sys.executable, "-c", "from nfac.cli.train import main; main()"]
-CAMPAIGN = [sys.executable, "-c", "from nfac.cli.campaign import main; main()"]
 
 
 def run(agent, world, *overrides, seed=4, population=3, episodes=6):
@@ -39,11 +36,6 @@ def run(agent, world, *overrides, seed=4, population=3, episodes=6):
                   f"episodes={episodes}", *overrides)  # fmt: skip
     r = PopulationRun(dataclasses.replace(cfg, progress=False))
     return r, r.run()
-
-
-def same(a: pd.DataFrame, b: pd.DataFrame, skip=TIMES) -> None:
-    cols = [c for c in COLUMNS if c not in skip]
-    pd.testing.assert_frame_equal(a[cols].reset_index(drop=True), b[cols].reset_index(drop=True))
 
 
 # --- off-policy NFAC at K = 1, kappa = one, lambda = 0 is NFAC ----------------------------------
@@ -56,7 +48,7 @@ def test_offnfac_with_one_episode_no_trace_and_lambda_0_is_nfac_bit_for_bit(worl
     nfac, ours = run("nfac", world, *case)
     off, theirs = run("offnfac", world, *case, "agent.buffer_episodes=1", "agent.trace=one",
                       "agent.lam=0")  # fmt: skip
-    same(ours, theirs, skip=("agent", *TIMES))
+    same_results(ours, theirs, skip=("agent", *TIMES))
     assert torch.equal(nfac.agent.theta_actor, off.agent.theta_actor)
     assert torch.equal(nfac.agent.theta_critic, off.agent.theta_critic)
     assert ours.epochs.sum() > 0  # the fits really ran
@@ -67,7 +59,7 @@ def test_offnfac_reduces_to_nfac_under_the_original_preset_too():
     _, ours = run("nfac", "cartpole", *case, episodes=4)
     _, theirs = run("offnfac", "cartpole", *case, "agent.buffer_episodes=1", "agent.trace=one",
                     "agent.lam=0", episodes=4)  # fmt: skip
-    same(ours, theirs, skip=("agent", *TIMES))
+    same_results(ours, theirs, skip=("agent", *TIMES))
 
 
 def test_offnfac_with_a_buffer_and_traces_trains_differently_from_nfac():
@@ -93,7 +85,7 @@ def test_a_seed_alone_equals_itself_inside_a_population(agent, world, overrides,
     case = (*overrides, f"agent.fit_backend={backend}")
     together_run, together = run(agent, world, *case, seed=10, population=5, episodes=6)
     alone_run, alone = run(agent, world, *case, seed=12, population=1, episodes=6)
-    same(together[together.seed == 12], alone)
+    same_results(together[together.seed == 12], alone)
     # the weights too: bit for bit on the numba path; on the torch path the batched forward pass
     # that acts rounds with the batch's size (as for NFAC and CACLA, tests/test_population.py)
     atol = 0 if backend == "numba" else 1e-9
@@ -236,13 +228,10 @@ def test_penfac_updates_every_batch_and_keeps_beta_in_its_range():
 # --- the platform: command line, campaign, analysis, search spaces ------------------------------
 
 
-def test_nfac_train_runs_offnfac(tmp_path):
+def test_nfac_train_runs_offnfac(tmp_path, cli):
     out = tmp_path / "run"
-    proc = subprocess.run(
-        [*TRAIN, "agent=offnfac", "env=cartpole", "episodes=5", "population=2", *QUICK,
-         f"hydra.run.dir={out}"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=300,
-    )  # fmt: skip
+    proc = cli("nfac-train", "agent=offnfac", "env=cartpole", "episodes=5", "population=2",
+               *QUICK, f"hydra.run.dir={out}", cwd=tmp_path)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     df = pd.read_parquet(out / "results.parquet")
     assert (df.agent == "offnfac").all() and len(df) == 10
@@ -250,23 +239,20 @@ def test_nfac_train_runs_offnfac(tmp_path):
     assert manifest["config"]["agent"]["trace"] == "retrace"
 
 
-def test_a_bad_trace_is_a_one_line_error(tmp_path):
-    proc = subprocess.run([*TRAIN, "agent=offnfac", "agent.trace=vtrace"], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=120)  # fmt: skip
+def test_a_bad_trace_is_a_one_line_error(tmp_path, cli):
+    proc = cli("nfac-train", "agent=offnfac", "agent.trace=vtrace", cwd=tmp_path, timeout=120)
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "agent.trace='vtrace'" in proc.stderr
 
 
-def test_tiny_campaign_of_both_agents_and_its_analysis(tmp_path):
+def test_tiny_campaign_of_both_agents_and_its_analysis(tmp_path, cli):
     out = tmp_path / "c"
     caps = [f"+campaign.overrides.offnfac.agent.{k}" for k in
             ("actor_epochs=100", "critic_epochs=100", "fitted_iterations=3")]  # fmt: skip
-    proc = subprocess.run(
-        [*CAMPAIGN, "campaign.agents=[offnfac,penfac]", "campaign.worlds=[cartpole]",
-         "campaign.episodes.cartpole=4", "campaign.seeds=2", "campaign.chunk_size=2",
-         "~campaign.overrides", *caps, "progress=false", "backend=sequential", f"out={out}"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=300,
-    )  # fmt: skip
+    proc = cli("nfac-campaign", "campaign.agents=[offnfac,penfac]", "campaign.worlds=[cartpole]",
+               "campaign.episodes.cartpole=4", "campaign.seeds=2", "campaign.chunk_size=2",
+               "~campaign.overrides", *caps, "progress=false", "backend=sequential",
+               f"out={out}", cwd=tmp_path)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     frame = load_results([out])
     assert sorted(frame.agent.unique()) == ["offnfac", "penfac"] and len(frame) == 2 * 2 * 4

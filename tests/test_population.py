@@ -1,9 +1,12 @@
-"""The population engine: independence of agents, determinism, seed 0, divergence isolation."""
+"""The population engine: independence of agents, determinism, seed 0, divergence isolation, and
+the loop's absorbing flags."""
 
 import numpy as np
+import pandas as pd
 import pytest
 import torch
 
+from envs import MAX_STEPS
 from nfac.engine.population import COLUMNS, PopulationRun
 from tests.conftest import same_results, train_config
 
@@ -118,3 +121,51 @@ def test_a_run_cut_pickled_and_resumed_equals_an_uninterrupted_one(agent):
     resumed = run.run()
     assert run.finished
     same_results(resumed, whole)
+
+
+# --- the loop: the world's flags become the agent's absorbing flag ------------------------------
+
+
+def recorded_absorbing(world: str) -> tuple[list[np.ndarray], pd.DataFrame]:
+    """Every absorbing flag the loop gives the agent, for 3 random agents' 2 episodes each."""
+    run = PopulationRun(train_config("random", world, population=3, episodes=2))
+    seen, observe = [], run.agent.observe
+
+    def record(idx, s, u, a, r, discount, s2, absorbing):
+        seen.append(np.array(absorbing, dtype=bool))
+        observe(idx, s, u, a, r, discount, s2, absorbing)
+
+    run.agent.observe = record
+    return seen, run.run()
+
+
+def test_the_500_step_limit_is_not_absorbing():
+    seen, df = recorded_absorbing("acrobot")  # random agents never reach the goal
+    assert (df.steps == MAX_STEPS).all() and not df.goal.any()
+    assert sum(len(s) for s in seen) == 3 * 2 * MAX_STEPS
+    assert not np.concatenate(seen).any()
+
+
+def test_a_fall_is_absorbing():
+    seen, df = recorded_absorbing("cartpole")  # random agents drop the pole within 500 steps
+    assert (df.steps < MAX_STEPS).all()
+    assert np.concatenate(seen).sum() == len(df)  # exactly one absorbing step per episode
+
+
+# --- a step budget ends a seed's run at the episode that reaches it -------------------------
+
+
+def test_a_step_budget_used_up_by_whole_episodes_ends_the_seed_there():
+    """CACLA's first Acrobot episodes all last 500 steps: a budget of 1000 is used up exactly by
+    two, and the seed stops there, without a step of a third episode (which would move its
+    critic): it ends as a run of two episodes without a budget does."""
+    budget = train_config("cacla", "acrobot", population=2, episodes=5, steps=1000)
+    two = PopulationRun(train_config("cacla", "acrobot", population=2, episodes=2))
+    capped = PopulationRun(budget)
+    df = capped.run()
+    same_results(df, two.run())
+    assert (df.steps == MAX_STEPS).all() and df.groupby("seed").episode.max().tolist() == [2, 2]
+    for name in ("theta_actor", "theta_critic"):
+        torch.testing.assert_close(
+            getattr(capped.agent, name), getattr(two.agent, name), rtol=0, atol=0
+        )

@@ -128,3 +128,55 @@ def test_stepping_a_finished_world_is_refused():
     worlds = BatchedWorlds("cartpole", 1)
     with pytest.raises(RuntimeError, match="reset"):
         worlds.step(np.array([0.0]))
+
+
+# --- the thresholds and measures, each at its edge -------------------------------------------
+
+
+def acrobot_at_height(height: float):
+    """Acrobot world 0 placed at rest, straight (q2 = 0), with its tip at ``height``."""
+    worlds = BatchedWorlds("acrobot", 1)
+    worlds.reset()
+    q1 = np.arccos(1 - 2 * height)  # height = (1 - cos q1) / 2 when the links are aligned
+    place(worlds, [q1, 0.0], [0.0, 0.0])
+    return worlds.step(np.array([0.0]))
+
+
+@pytest.mark.parametrize("height,goal", [(0.985, False), (0.9895, False), (0.9905, True)])
+def test_the_acrobot_goal_is_a_height_above_0_99(height, goal):
+    out = acrobot_at_height(height)
+    assert bool(out.terminated[0]) is goal and out.reward[0] == (1.0 if goal else 0.0)
+
+
+@pytest.mark.parametrize("degrees,fallen", [(92.8, False), (93.3, False), (94.0, True), (95, True)])
+def test_the_pole_touches_the_ground_at_93_8_degrees(degrees, fallen):
+    """The pole's corner reaches the ground at 93.83 degrees (hinge 0.02 m up, pole 0.2 m long
+    and 0.0133 m wide): placed at rest on either side, one step (about 0.4 degrees) decides."""
+    worlds = BatchedWorlds("cartpole", 1)
+    worlds.reset()
+    place(worlds, [0.0, np.radians(degrees)], [0.0, 0.0])
+    out = worlds.step(np.array([0.0]))
+    assert bool(out.terminated[0]) is fallen and out.reward[0] == (-1.0 if fallen else 1.0)
+
+
+def test_the_measures_steps_to_the_goal_and_steps_the_pole_stayed_up():
+    acrobot, cartpole = BatchedWorlds("acrobot", 1).task, BatchedWorlds("cartpole", 1).task
+    steps, goal = acrobot.measure(
+        np.array([37, 500]), np.array([True, False]), np.array([False, True])
+    )
+    assert steps.tolist() == [37, 500] and goal.tolist() == [True, False]
+    # the failing step does not count; 500 steps up is the goal
+    steps, goal = cartpole.measure(
+        np.array([10, 11, 500]), np.array([True, True, False]), np.array([False, False, True])
+    )
+    assert steps.tolist() == [9, 10, 500] and goal.tolist() == [False, False, True]
+
+
+def test_cartpole_pushes_span_the_whole_of_2_5_to_5_newtons():
+    worlds = BatchedWorlds("cartpole", 400)
+    worlds.seed(list(range(400)))
+    x, dx, theta, dtheta = worlds.reset().T
+    push = np.abs((0.085 * dx + 0.038 * (dx + 0.1 * np.cos(theta) * dtheta)) / 0.01)
+    assert push.min() < 2.55 and push.max() > 4.95
+    counts, _ = np.histogram(push, bins=5, range=(2.5, 5.0))
+    assert counts.min() > 40  # uniform: about 80 in each fifth
