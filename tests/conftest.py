@@ -79,15 +79,18 @@ def same_results(
     *,
     skip: Sequence[str] = TIMES,
     key: Sequence[str] | None = None,
+    exact: bool = True,
 ) -> None:
     """The same rows with bit-identical values in every results column (``COLUMNS``) but the wall
-    times and ``skip``. ``key``: the rows may come in any order, none repeated (a campaign's)."""
+    times and ``skip``. ``key``: the rows may come in any order, none repeated (a campaign's).
+    ``exact=False``: floats equal to pandas' default tolerance (relative 1e-5), where a result is
+    known to round differently in its last bits (the torch path's batched forward pass)."""
     cols = [c for c in COLUMNS if c not in skip]
     if key is not None:
         assert not got.duplicated(list(key)).any(), "a row is repeated"
         got, want = (f.sort_values(list(key)) for f in (got, want))
     pd.testing.assert_frame_equal(
-        got[cols].reset_index(drop=True), want[cols].reset_index(drop=True), check_exact=True
+        got[cols].reset_index(drop=True), want[cols].reset_index(drop=True), check_exact=exact
     )
 
 

@@ -85,9 +85,9 @@ def test_a_seed_alone_equals_itself_inside_a_population(agent, world, overrides,
     case = (*overrides, f"agent.fit_backend={backend}")
     together_run, together = run(agent, world, *case, seed=10, population=5, episodes=6)
     alone_run, alone = run(agent, world, *case, seed=12, population=1, episodes=6)
-    same_results(together[together.seed == 12], alone)
-    # the weights too: bit for bit on the numba path; on the torch path the batched forward pass
-    # that acts rounds with the batch's size (as for NFAC and CACLA, tests/test_population.py)
+    # bit for bit on the numba path; on the torch path the batched forward pass that acts
+    # rounds with the batch's size (as for NFAC and CACLA, tests/test_population.py)
+    same_results(together[together.seed == 12], alone, exact=backend == "numba")
     atol = 0 if backend == "numba" else 1e-9
     for name in ("theta_actor", "theta_critic"):
         ours, theirs = getattr(together_run.agent, name)[2], getattr(alone_run.agent, name)[0]
