@@ -384,3 +384,19 @@ def test_targets_toward_pi_s_are_the_actors_own_outputs_on_the_torch_path():
     agent.advance_updates()
     assert agent.actor_fit.epochs[0] == 1 and agent.actor_fit.mse[0] == 0.0
     torch.testing.assert_close(agent.actor_fit.y[0, :3], pi[0], rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_cacla_reports_the_mean_over_every_decision_of_the_episode(backend):
+    agent = make(CACLA, fit_backend=backend)
+    constant_critic(agent, 0.0)
+    s = np.full((1, 4), 0.3)
+    x = torch.from_numpy(s)[:, None]
+    deltas = []
+    for r in (3.0, -1.0, 0.5):  # absorbing steps: delta = r - V(s), V as the critic is then
+        deltas.append(r - agent.critic.output(agent.theta_critic, x).item())
+        agent.observe(np.array([0]), s, np.array([0.0]), np.array([0.9]), np.array([r]),
+                      np.array([GAMMA]), s, np.array([1.0]))  # fmt: skip
+    agent.end_episode(np.array([0]))
+    up = agent.advance_updates()
+    assert up.critic_error[0] == pytest.approx(np.mean(np.square(deltas)), rel=1e-12)
