@@ -117,13 +117,18 @@ def config(work: Path) -> Path:
     return path
 
 
-def sample(session: Path, n: int, seed: int) -> int:
-    """Keep a seeded random sample of ``n`` mutants; mark the others skipped. Returns the total."""
+def sample(session: Path, n: int, seed: int, only: list[dict] | None = None) -> int:
+    """Keep a seeded random sample of ``n`` mutants (``only``: those of it that are among these
+    outcomes' mutants); mark the others skipped. Returns the total."""
     with use_db(str(session), WorkDB.Mode.open) as db:
         # job ids are random: sort by the mutation itself, so a seed picks the same mutants of
         # the same source whatever the session (and TESTS= compares suites on the same mutants)
         items = sorted(db.pending_work_items, key=_identity)
-        keep = {w.job_id for w in random.Random(seed).sample(items, min(n, len(items)))}
+        chosen = random.Random(seed).sample(items, min(n, len(items)))
+        if only is not None:
+            wanted = [{k: o[k] for k in ("module", "line", "operator", "occurrence")} for o in only]
+            chosen = [w for w in chosen if _where(w) in wanted]
+        keep = {w.job_id for w in chosen}
         skipped = WorkResult(worker_outcome=WorkerOutcome.SKIPPED)
         db.set_multiple_results([w.job_id for w in items if w.job_id not in keep], skipped)
         return len(items)
@@ -178,7 +183,16 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the sample")
     parser.add_argument("--tests", default="HEAD", help="the commit whose tests/ to use")
     parser.add_argument("--out", type=Path, default=ROOT / "runs" / "mutation")
+    parser.add_argument(
+        "--survivors-of",
+        type=Path,
+        help="an earlier run's summary: rerun only the sample's mutants that survived it",
+    )
     args = parser.parse_args()
+    only = None
+    if args.survivors_of:
+        outcomes = json.loads(args.survivors_of.read_text())["outcomes"]
+        only = [o for o in outcomes if o["outcome"] == str(TestOutcome.SURVIVED)]
     with tempfile.TemporaryDirectory(prefix="nfac-mutation-") as tmp:
         work = Path(tmp)
         tree("HEAD", ["."], work)
@@ -188,11 +202,21 @@ def main() -> None:
         cfg, session = config(work), work / "session.sqlite"
         cr = [str(Path(sys.executable).parent / "cosmic-ray")]
         subprocess.run([*cr, "init", str(cfg), str(session)], cwd=work, check=True)
-        total = sample(session, args.sample, args.seed)
+        total = sample(session, args.sample, args.seed, only)
         subprocess.run([*cr, "exec", str(cfg), str(session)], cwd=work, check=True)
-        result = {"tests": args.tests, "seed": args.seed, **summary(session, total)}
+        commit = subprocess.run(
+            ["git", "rev-parse", args.tests], cwd=ROOT, capture_output=True, text=True
+        ).stdout.strip()
+        result = {
+            "tests": args.tests,
+            "tests_commit": commit,
+            "seed": args.seed,
+            "survivors_of": str(args.survivors_of) if only is not None else None,
+            **summary(session, total),
+        }
     args.out.mkdir(parents=True, exist_ok=True)
-    name = f"tests-{args.tests.replace('/', '_')}-seed{args.seed}-n{args.sample}.json"
+    rerun = "-survivors" if only is not None else ""
+    name = f"tests-{args.tests.replace('/', '_')}-seed{args.seed}-n{args.sample}{rerun}.json"
     (args.out / name).write_text(json.dumps(result, indent=2) + "\n")
     result.pop("outcomes")
     for diff in result.pop("survivors"):
