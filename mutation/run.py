@@ -193,6 +193,9 @@ def main() -> None:
     if args.survivors_of:
         outcomes = json.loads(args.survivors_of.read_text())["outcomes"]
         only = [o for o in outcomes if o["outcome"] == str(TestOutcome.SURVIVED)]
+    commit = subprocess.run(  # resolved before the tree is taken: HEAD may move during the run
+        ["git", "rev-parse", args.tests], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
     with tempfile.TemporaryDirectory(prefix="nfac-mutation-") as tmp:
         work = Path(tmp)
         tree("HEAD", ["."], work)
@@ -204,9 +207,6 @@ def main() -> None:
         subprocess.run([*cr, "init", str(cfg), str(session)], cwd=work, check=True)
         total = sample(session, args.sample, args.seed, only)
         subprocess.run([*cr, "exec", str(cfg), str(session)], cwd=work, check=True)
-        commit = subprocess.run(
-            ["git", "rev-parse", args.tests], cwd=ROOT, capture_output=True, text=True
-        ).stdout.strip()
         result = {
             "tests": args.tests,
             "tests_commit": commit,
