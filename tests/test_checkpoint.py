@@ -5,28 +5,21 @@ import pickle
 import zipfile
 
 import numpy as np
-import pandas as pd
 import pytest
+import torch
 
-from nfac.config import EnvConfig, TrainConfig, agent_config
-from nfac.engine.population import COLUMNS, TIMES, PopulationRun
+from nfac.config import TrainConfig
+from nfac.engine.population import PopulationRun
 from nfac.store import checkpoint
 from nfac.store.checkpoint import CheckpointError
+from tests.conftest import same_results, train_config
 
 SMALL_NFAC = dict(actor_epochs=60, critic_epochs=60, fitted_iterations=3)
 
 
 def config(agent: str, world: str = "cartpole", **kw) -> TrainConfig:
     extra = SMALL_NFAC if agent == "nfac" else {}
-    exploration = "gaussian" if world == "cartpole" else "epsilon_greedy"
-    return TrainConfig(
-        env=EnvConfig(world, exploration=exploration),
-        agent=agent_config(agent, **{**extra, **kw}),
-        seed=3,
-        population=3,
-        episodes=6,
-        progress=False,
-    ).validate()
+    return train_config(agent, world, seed=3, population=3, episodes=6, **{**extra, **kw})
 
 
 @pytest.mark.parametrize(
@@ -48,8 +41,7 @@ def test_a_run_resumed_from_a_checkpoint_equals_an_uninterrupted_one(cfg, tmp_pa
     run.run(until=4)
     checkpoint.save(run, tmp_path / "b.npz")  # a second cut, from a resumed run
     got = checkpoint.load(cfg, cfg.seeds, tmp_path / "b.npz").run()
-    cols = [c for c in COLUMNS if c not in TIMES]
-    pd.testing.assert_frame_equal(got[cols], want[cols])
+    same_results(got, want)
 
 
 def test_state_an_agent_gains_later_is_saved_without_naming_it(tmp_path):
@@ -121,3 +113,26 @@ def test_a_truncated_checkpoint_is_refused(tmp_path):
     (tmp_path / "t.npz").write_bytes(data[: len(data) // 2])
     with pytest.raises(CheckpointError):
         checkpoint.load(cfg, cfg.seeds, tmp_path / "t.npz")
+
+
+class Views:
+    """Two names for one tensor and for one array, as an engine object may hold them."""
+
+    def __init__(self) -> None:
+        self.theta = torch.zeros(2, 3, dtype=torch.float64)
+        self.theta_too = self.theta
+        self.stats = np.zeros(4)
+        self.stats_too = self.stats
+
+
+def test_loading_fills_the_fresh_objects_arrays_in_place_so_aliases_stay_aliases():
+    saved = Views()
+    saved.theta += 1.5
+    saved.stats += 2.0
+    saver = checkpoint._Saver()
+    tree = saver.tree(saved)
+    fresh = Views()
+    theta, stats = fresh.theta, fresh.stats
+    checkpoint._Loader(saver.arrays).into(fresh, tree)
+    assert fresh.theta is theta and fresh.theta_too is theta and (theta == 1.5).all()
+    assert fresh.stats is stats and fresh.stats_too is stats and (stats == 2.0).all()
