@@ -55,7 +55,7 @@ study-cacla-acrobot: $(STAMP)  ## the CACLA Acrobot study (80 trials x 8 seeds x
 # NFAC Acrobot prunes the settings no campaign could afford (docs/tuning.md: the cost cap)
 study-nfac-acrobot: $(STAMP)  ## the NFAC Acrobot study (30 trials x 8 seeds x 500 episodes)
 	$(call study,nfac,acrobot) trials=30 episodes=500 report_every=50 pruner.warmup_episodes=200 \
-	    pruner.max_cpu_per_episode=1.0
+	    pruner.max_cpu_per_episode=0.5
 
 studies-status: $(STAMP)  ## where the four studies stand, from their journals (docs/tuning.md's table)
 	$(BIN)/python benchmarks/studies.py --write docs/tuning.md
