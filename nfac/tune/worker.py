@@ -15,6 +15,7 @@ import optuna
 import pandas as pd
 from optuna.trial import TrialState
 
+from nfac.engine.fit import warm_up
 from nfac.engine.threads import limit_threads
 from nfac.progress import PolledBar
 from nfac.tune.config import TuneConfig
@@ -57,6 +58,7 @@ def run_worker(cfg: TuneConfig, worker: int = 0, deadline: float | None = None) 
     """Ask, evaluate and tell trials until the study's budget is used, or (``deadline``, a
     ``time.time()``) until the session's time is up; returns how many ran."""
     study = open_study(cfg, worker)
+    warm_up()  # compiled (or loaded) before any trial's CPU counts (pruner.max_cpu_per_episode)
     ran = 0
     while len(counted(study)) < cfg.trials and (deadline is None or time.time() < deadline):
         trial = study.ask()
