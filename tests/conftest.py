@@ -88,11 +88,10 @@ def same_results(
     known to round differently in its last bits (the torch path's batched forward pass).
 
     ``critic_error``, the reported critic MSE, is held to 1e-12 relative, not to the bit: a fresh
-    clone's CI saw a campaign's chunks of 2 seeds report it 2.6e-16 relative off a population of
-    the 4, every other column bit-identical. The cause: ``compiled.fit_agents`` sums the MSE in
-    one of two orders chosen from the population's data capacity (``cap < 16``, ``short < 16``),
-    not from the agent's own dataset, as the previous kernel's compiled loop did (an open defect:
-    at a stopping boundary the MSE's last bit could change a fit's epochs)."""
+    clone's CI saw a campaign's worker processes report it 2.6e-16 relative off the same seeds
+    trained in the test's process, every other column bit-identical. In one process, a seed alone
+    and in a population report it identically (checked over 150 NFAC Cartpole episodes, and
+    chunks of 2 against a population of 4): the cause is not yet found."""
     cols = [c for c in COLUMNS if c not in skip]
     if key is not None:
         assert not got.duplicated(list(key)).any(), "a row is repeated"
